@@ -1,0 +1,1 @@
+"""SiLa's orchestrator: CLI, sweep specs, Ray/Optuna execution, results and recordings."""

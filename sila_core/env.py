@@ -1,0 +1,194 @@
+"""`ImitationEnv`: a gymnasium env in which the hand imitates a reference motion (DeepMimic style).
+
+Observation (float32, 151 values, all in the palm frame):
+    [0]        phase of the reference, in [0, 1)
+    [1:16]     joint angles (rad), joint order
+    [16:31]    joint velocities (rad/s)
+    [31:91]    positions (m) of the 15 segment links then the 5 fingertips, xyz each
+    [91:151]   orientations of the 15 segment links, quaternion xyzw each
+Action in [-1, 1]^15:
+    absolute  PD target = action + 1, i.e. [0, 2] rad (the paper's formulation)
+    residual  PD target = reference pose at the next control time + residual_scale * action,
+              clipped to [0, 2]; action 0 is exactly the retargeting baseline.
+Reward: `sila_core.reward`; every term's value and error is in `info` at every step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from sila_core.errors import ConfigError
+from sila_core.hand_model import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
+from sila_core.kinematics import HandKinematics
+from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
+from sila_core.reward import RewardConfig, RewardTerms, imitation_reward
+from sila_core.sim import HandSim, HandState, SimConfig
+
+ENV_ID = "SiLa/HandImitation-v0"
+NUM_LINKS = len(SEGMENT_LINKS) + len(TIP_LINKS)
+OBS_SIZE = 1 + 2 * NUM_JOINTS + 3 * NUM_LINKS + 4 * len(SEGMENT_LINKS)
+ACTION_MODES = ("absolute", "residual")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    sim: SimConfig = field(default_factory=SimConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    action_mode: str = "residual"
+    residual_scale: float = 0.3  # rad per unit action in residual mode
+    episode_steps: int = 2000  # the paper's evaluation horizon
+    random_start: bool = True  # reference-state initialisation at a random phase
+    # End the episode when the pose error eps_p exceeds this (None: never).
+    termination_pose_error: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.action_mode not in ACTION_MODES:
+            raise ConfigError(f"env.action_mode: {self.action_mode!r}, expected one of {', '.join(ACTION_MODES)}")
+        if not isinstance(self.episode_steps, int) or self.episode_steps < 1:
+            raise ConfigError(f"env.episode_steps: {self.episode_steps!r}, expected an integer >= 1")
+        if not (isinstance(self.residual_scale, (int, float)) and 0 < self.residual_scale <= 2):
+            raise ConfigError(f"env.residual_scale: {self.residual_scale!r}, expected a number in (0, 2]")
+        t = self.termination_pose_error
+        if t is not None and not (isinstance(t, (int, float)) and t > 0):
+            raise ConfigError(f"env.termination_pose_error: {t!r}, expected a positive number or null")
+
+    def evaluation(self, steps: int = 2000) -> EnvConfig:
+        """The fixed evaluation protocol: start at phase 0, no early termination."""
+        return replace(self, episode_steps=steps, random_start=False, termination_pose_error=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "env") -> EnvConfig:
+        data = dict(data)
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ConfigError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}, expected some of {', '.join(sorted(known))}")
+        sub = {"sim": SimConfig, "reward": RewardConfig}
+        for key, klass in sub.items():
+            if key in data:
+                val = data[key]
+                if isinstance(val, klass):
+                    continue
+                if not isinstance(val, dict):
+                    raise ConfigError(f"{where}.{key}: expected a mapping")
+                kn = {f.name for f in fields(klass)}
+                bad = set(val) - kn
+                if bad:
+                    raise ConfigError(f"{where}.{key}: unknown key(s) {', '.join(sorted(bad))}, expected some of {', '.join(sorted(kn))}")
+                data[key] = klass(**val)
+        return cls(**data)
+
+
+class ImitationEnv(gym.Env):
+    metadata = {"render_modes": []}
+
+    def __init__(self, motion: ReferenceMotion | str | None = None, config: EnvConfig | None = None) -> None:
+        super().__init__()
+        if motion is None:
+            motion = load_motion(shipped_motion_path("A"))
+        elif not isinstance(motion, ReferenceMotion):
+            motion = load_motion(motion)
+        self.motion = motion
+        self.config = config or EnvConfig()
+        self.sim = HandSim(self.config.sim)
+        self.kinematics = HandKinematics()
+        self.dt = self.config.sim.control_dt
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(NUM_JOINTS,), dtype=np.float32)
+        self._steps = 0
+        self._state: HandState | None = None
+        self.last_terms: RewardTerms | None = None
+
+    # ---- helpers --------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def reference_target(self) -> np.ndarray:
+        """The reference pose at the next control time: the retargeting PD target."""
+        return self.motion.pose(self.sim.time + self.dt)
+
+    def action_to_targets(self, action: np.ndarray) -> np.ndarray:
+        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        if self.config.action_mode == "absolute":
+            return a + 1.0
+        return np.clip(self.reference_target() + self.config.residual_scale * a, JOINT_LOWER, JOINT_UPPER)
+
+    def _observation(self) -> np.ndarray:
+        s = self._state
+        assert s is not None
+        return np.concatenate(
+            [
+                [self.motion.phase(self.sim.time)],
+                s.angles,
+                s.velocities,
+                s.link_positions.ravel(),
+                s.link_quaternions[: len(SEGMENT_LINKS)].ravel(),
+            ]
+        ).astype(np.float32)
+
+    # ---- gymnasium API --------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        start = 0.0
+        if options and "start_time" in options:
+            start = float(options["start_time"])
+        elif self.config.random_start:
+            start = float(self.np_random.uniform(0.0, self.motion.duration))
+        # Reference-state initialisation: the hand starts in the reference pose and velocity.
+        pose, vel = self.motion.sample(start)
+        self.sim.reset(pose, vel, time=start)
+        self._state = self.sim.state()
+        self._steps = 0
+        self.last_terms = None
+        return self._observation(), {"start_time": start}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        return self.step_targets(self.action_to_targets(action))
+
+    def step_targets(self, targets: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Advance one control step with explicit PD targets (used by non-learned controllers)."""
+        if self._state is None:
+            raise RuntimeError("ImitationEnv.step called before reset()")
+        self.sim.step(targets)
+        self._steps += 1
+        t = self.sim.time
+        state = self._state = self.sim.state()
+        ref_pose, ref_vel = self.motion.sample(t)
+        ref_tips = self.kinematics.fingertips(ref_pose)
+        terms = imitation_reward(
+            state.angles, state.velocities, state.fingertips, ref_pose, ref_vel, ref_tips, self.config.reward
+        )
+        self.last_terms = terms
+        terminated = bool(
+            self.config.termination_pose_error is not None
+            and terms.errors["pose"] > self.config.termination_pose_error
+        )
+        truncated = self._steps >= self.config.episode_steps and not terminated
+        info = terms.as_info()
+        info["time"] = t
+        return self._observation(), terms.total, terminated, truncated, info
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+class Controller(Protocol):
+    """Anything that chooses PD targets for the env each control step."""
+
+    def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray: ...
+
+
+def register() -> None:
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="sila_core.env:ImitationEnv")
+
+
+register()

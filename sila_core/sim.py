@@ -1,0 +1,153 @@
+"""PyBullet simulation of the SiLa hand with a PD controller per joint.
+
+PD mapping. PyBullet's POSITION_CONTROL motor solves, per joint, for the constraint error
+    e = kp * (q_target - q) + kd * (qdot_target - qdot)
+and applies at most `max_force` to remove it within one physics step. That is the paper's
+eps = kp * dP + kd * dV, with kp = positionGain and kd = velocityGain (dimensionless in
+PyBullet's formulation, not N*m/rad). The target velocity is 0 unless given, as in the
+authors' code. PyBullet's constraint-based motor is implicit, hence stable for any gain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pybullet as p
+
+from sila_core.errors import ConfigError
+from sila_core.hand_model import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS, URDF_PATH
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Physics and controller settings. Defaults are the authors' (kp 0.22, kd 0.87, 240 Hz)."""
+
+    kp: float = 0.22
+    kd: float = 0.87
+    max_force: float = 100.0
+    time_step: float = 1.0 / 240.0
+    substeps: int = 1  # physics steps per control step: control rate = 1 / (time_step * substeps)
+    gravity: float = -9.81
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd", "max_force", "time_step"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+                raise ConfigError(f"sim.{name}: {v!r} is not a finite number >= 0")
+        if self.time_step <= 0:
+            raise ConfigError(f"sim.time_step: {self.time_step!r}, expected > 0 seconds")
+        if not isinstance(self.substeps, int) or self.substeps < 1:
+            raise ConfigError(f"sim.substeps: {self.substeps!r}, expected an integer >= 1")
+
+    @property
+    def control_dt(self) -> float:
+        return self.time_step * self.substeps
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class HandState:
+    """What the simulator reads each control step (palm frame; the palm is fixed at the origin)."""
+
+    angles: np.ndarray  # (15,)
+    velocities: np.ndarray  # (15,)
+    link_positions: np.ndarray  # (20, 3): 15 segment links then 5 fingertips
+    link_quaternions: np.ndarray  # (20, 4) xyzw
+
+    @property
+    def fingertips(self) -> np.ndarray:
+        return self.link_positions[len(SEGMENT_LINKS) :]
+
+
+class HandSim:
+    """One PyBullet DIRECT client per instance, so several sims in one process never interfere."""
+
+    link_names: tuple[str, ...] = SEGMENT_LINKS + TIP_LINKS
+
+    def __init__(self, config: SimConfig | None = None) -> None:
+        self.config = config or SimConfig()
+        self._client = p.connect(p.DIRECT)
+        c = self._client
+        p.setTimeStep(self.config.time_step, physicsClientId=c)
+        p.setGravity(0, 0, self.config.gravity, physicsClientId=c)
+        self.body = p.loadURDF(str(URDF_PATH), useFixedBase=True, physicsClientId=c)
+        by_name = {}
+        link_by_name = {}
+        for i in range(p.getNumJoints(self.body, physicsClientId=c)):
+            info = p.getJointInfo(self.body, i, physicsClientId=c)
+            by_name[info[1].decode()] = i
+            link_by_name[info[12].decode()] = i
+        self.joint_indices = [by_name[n] for n in JOINT_NAMES]
+        self.link_indices = [link_by_name[n] for n in self.link_names]
+        # Disable PyBullet's default velocity motors so only our controller acts.
+        p.setJointMotorControlArray(
+            self.body, self.joint_indices, p.VELOCITY_CONTROL, forces=[0.0] * NUM_JOINTS, physicsClientId=c
+        )
+        self._kp = [self.config.kp] * NUM_JOINTS
+        self._kd = [self.config.kd] * NUM_JOINTS
+        self._forces = [self.config.max_force] * NUM_JOINTS
+        self._zeros = [0.0] * NUM_JOINTS
+        self.time = 0.0
+
+    # ---- lifecycle ------------------------------------------------------------------
+    def close(self) -> None:
+        if self._client is not None and p.isConnected(self._client):
+            p.disconnect(self._client)
+        self._client = None  # type: ignore[assignment]
+
+    def __enter__(self) -> HandSim:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # best effort; pybullet may already be torn down at exit
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # ---- state ----------------------------------------------------------------------
+    def reset(self, angles: np.ndarray, velocities: np.ndarray | None = None, time: float = 0.0) -> None:
+        vel = np.zeros(NUM_JOINTS) if velocities is None else velocities
+        for k, j in enumerate(self.joint_indices):
+            p.resetJointState(self.body, j, float(angles[k]), float(vel[k]), physicsClientId=self._client)
+        self.time = time
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def state(self) -> HandState:
+        q, qd = self.joint_state()
+        links = p.getLinkStates(
+            self.body, self.link_indices, computeForwardKinematics=True, physicsClientId=self._client
+        )
+        # Indices 4 and 5 are the URDF link frame (0 and 1 would be the centre of mass).
+        pos = np.array([s[4] for s in links])
+        quat = np.array([s[5] for s in links])
+        return HandState(q, qd, pos, quat)
+
+    # ---- control --------------------------------------------------------------------
+    def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
+        """One control step: hold PD targets (clipped to the limits) for `substeps` physics steps."""
+        tgt = np.clip(targets, JOINT_LOWER, JOINT_UPPER)
+        c = self._client
+        tvel = self._zeros if target_velocities is None else list(map(float, target_velocities))
+        p.setJointMotorControlArray(
+            self.body,
+            self.joint_indices,
+            p.POSITION_CONTROL,
+            targetPositions=tgt.tolist(),
+            targetVelocities=tvel,
+            positionGains=self._kp,
+            velocityGains=self._kd,
+            forces=self._forces,
+            physicsClientId=c,
+        )
+        for _ in range(self.config.substeps):
+            p.stepSimulation(physicsClientId=c)
+        self.time += self.config.control_dt
