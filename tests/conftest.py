@@ -1,0 +1,27 @@
+"""Shared test fixtures. `../shared/data` holds real reference data (not in this repo)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+SHARED_DATA = Path(os.environ.get("SILA_SHARED_DATA", REPO_ROOT.parent / "shared" / "data"))
+LETTERS = ("A", "B", "C", "D", "E", "F")
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    if not SHARED_DATA.is_dir():
+        pytest.skip(f"reference data not found at {SHARED_DATA} (../shared/data beside the repo; CI has it)")
+    return SHARED_DATA
+
+
+@pytest.fixture(scope="session")
+def authors_motion_dir(shared_data: Path) -> Path:
+    d = shared_data / "deepmimic_motions"
+    if not d.is_dir():
+        pytest.skip(f"{d} not found: the authors' DeepMimic motions are needed")
+    return d
