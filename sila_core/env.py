@@ -23,7 +23,7 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.hand_model import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
-from sila_core.kinematics import HandKinematics
+from sila_core.kinematics import FastHandKinematics
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
 from sila_core.reward import RewardConfig, RewardTerms, imitation_reward
 from sila_core.sim import HandSim, HandState, SimConfig
@@ -98,7 +98,7 @@ class ImitationEnv(gym.Env):
         self.motion = motion
         self.config = config or EnvConfig()
         self.sim = HandSim(self.config.sim)
-        self.kinematics = HandKinematics()
+        self.kinematics = FastHandKinematics()
         self.dt = self.config.sim.control_dt
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(NUM_JOINTS,), dtype=np.float32)
@@ -120,6 +120,21 @@ class ImitationEnv(gym.Env):
         if self.config.action_mode == "absolute":
             return a + 1.0
         return np.clip(self.reference_target() + self.config.residual_scale * a, JOINT_LOWER, JOINT_UPPER)
+
+    def _read_state(self, ref_pose: np.ndarray | None = None) -> tuple[HandState, np.ndarray | None]:
+        """The hand's state, and the reference pose's fingertips when given.
+
+        Link poses come from FastHandKinematics on the simulated joint angles rather than from
+        PyBullet's getLinkStates: with a fixed palm they are the same to float precision
+        (tested) and one batched FK for the sim and the reference is cheaper per step.
+        """
+        q, qd = self.sim.joint_state()
+        batch = np.stack([q, ref_pose]) if ref_pose is not None else q[None]
+        positions, quats = self.kinematics.forward_batch(batch)
+        assert quats is not None
+        q15 = quats[0]
+        state = HandState(q, qd, positions[0], np.concatenate([q15, q15[2::3]]))
+        return state, (positions[1, 15:] if ref_pose is not None else None)
 
     def _observation(self) -> np.ndarray:
         s = self._state
@@ -145,7 +160,7 @@ class ImitationEnv(gym.Env):
         # Reference-state initialisation: the hand starts in the reference pose and velocity.
         pose, vel = self.motion.sample(start)
         self.sim.reset(pose, vel, time=start)
-        self._state = self.sim.state()
+        self._state = self._read_state()[0]
         self._steps = 0
         self.last_terms = None
         return self._observation(), {"start_time": start}
@@ -160,9 +175,9 @@ class ImitationEnv(gym.Env):
         self.sim.step(targets)
         self._steps += 1
         t = self.sim.time
-        state = self._state = self.sim.state()
         ref_pose, ref_vel = self.motion.sample(t)
-        ref_tips = self.kinematics.fingertips(ref_pose)
+        state, ref_tips = self._read_state(ref_pose)
+        self._state = state
         terms = imitation_reward(
             state.angles, state.velocities, state.fingertips, ref_pose, ref_vel, ref_tips, self.config.reward
         )

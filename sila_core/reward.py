@@ -134,8 +134,19 @@ def combine(errors: dict[str, float], config: RewardConfig) -> RewardTerms:
     return RewardTerms(total, dict(errors), {n: float(v) for n, v in zip(TERMS, values)})
 
 
+def single_axis_pose_error(sim_angles: np.ndarray, ref_angles: np.ndarray) -> float:
+    """eps_p for joints that all rotate about one axis each: q_sim * q_ref^-1 is then a rotation
+    about that axis by (theta_sim - theta_ref), whose quaternion has w = cos(delta / 2).
+    Same value as `pose_error`, without building quaternions (the env's hot path)."""
+    half = 0.5 * (np.asarray(sim_angles) - np.asarray(ref_angles))
+    angle = 2.0 * np.arccos(np.minimum(np.abs(np.cos(half)), 1.0))
+    return float(np.dot(angle, angle))
+
+
 _FIXED_ROOT_POS = np.zeros(3)
 _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+# The palm never moves, so the root error is this constant (0); computed once, not per step.
+_FIXED_ROOT_ERROR = root_error(_FIXED_ROOT_POS, _FIXED_ROOT_POS, _IDENTITY, _IDENTITY)
 
 
 def imitation_reward(
@@ -149,9 +160,9 @@ def imitation_reward(
 ) -> RewardTerms:
     """The reward for a fixed-palm hand (root error 0: the wrist does not move)."""
     errors = {
-        "pose": pose_error(sim_angles, ref_angles),
+        "pose": single_axis_pose_error(sim_angles, ref_angles),
         "velocity": velocity_error(sim_velocities, ref_velocities),
         "end_effector": end_effector_error(sim_tips, ref_tips),
-        "root": root_error(_FIXED_ROOT_POS, _FIXED_ROOT_POS, _IDENTITY, _IDENTITY),
+        "root": _FIXED_ROOT_ERROR,
     }
     return combine(errors, config)

@@ -119,7 +119,8 @@ class HandSim:
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
-        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+        qqd = np.array([s[:2] for s in states])
+        return qqd[:, 0], qqd[:, 1]
 
     def state(self) -> HandState:
         q, qd = self.joint_state()
@@ -134,7 +135,7 @@ class HandSim:
     # ---- control --------------------------------------------------------------------
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
         """One control step: hold PD targets (clipped to the limits) for `substeps` physics steps."""
-        tgt = np.clip(targets, JOINT_LOWER, JOINT_UPPER)
+        tgt = np.minimum(np.maximum(targets, JOINT_LOWER), JOINT_UPPER)  # faster than np.clip
         c = self._client
         tvel = self._zeros if target_velocities is None else list(map(float, target_velocities))
         p.setJointMotorControlArray(
