@@ -12,9 +12,8 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from sila_core.errors import SiLaError
-
 from orchestrator import commands
+from sila_core.errors import SiLaError
 
 
 def _command_modules() -> list:

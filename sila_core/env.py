@@ -1,6 +1,6 @@
 """`ImitationEnv`: a gymnasium env in which the hand imitates a reference motion (DeepMimic style).
 
-Observation (float32, 151 values, all in the palm frame):
+Observation (float32, 151 values, all in the palm frame; bounds in OBS_LOW/OBS_HIGH):
     [0]        phase of the reference, in [0, 1)
     [1:16]     joint angles (rad), joint order
     [16:31]    joint velocities (rad/s)
@@ -32,6 +32,13 @@ ENV_ID = "SiLa/HandImitation-v0"
 NUM_LINKS = len(SEGMENT_LINKS) + len(TIP_LINKS)
 OBS_SIZE = 1 + 2 * NUM_JOINTS + 3 * NUM_LINKS + 4 * len(SEGMENT_LINKS)
 ACTION_MODES = ("absolute", "residual")
+# Physical bounds of each observation block (the hand spans < 0.25 m; velocities are clipped
+# to +/-MAX_OBS_VELOCITY in the observation, far beyond what the PD-driven fingers reach).
+MAX_OBS_VELOCITY = 100.0
+_BOUNDS = [(0.0, 1.0, 1), (-np.pi, np.pi, NUM_JOINTS), (-MAX_OBS_VELOCITY, MAX_OBS_VELOCITY, NUM_JOINTS),
+           (-1.0, 1.0, 3 * NUM_LINKS), (-1.0, 1.0, 4 * len(SEGMENT_LINKS))]
+OBS_LOW = np.concatenate([np.full(n, lo) for lo, _, n in _BOUNDS]).astype(np.float32)
+OBS_HIGH = np.concatenate([np.full(n, hi) for _, hi, n in _BOUNDS]).astype(np.float32)
 
 
 @dataclass(frozen=True)
@@ -100,7 +107,7 @@ class ImitationEnv(gym.Env):
         self.sim = HandSim(self.config.sim)
         self.kinematics = FastHandKinematics()
         self.dt = self.config.sim.control_dt
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(NUM_JOINTS,), dtype=np.float32)
         self._steps = 0
         self._state: HandState | None = None
@@ -143,7 +150,7 @@ class ImitationEnv(gym.Env):
             [
                 [self.motion.phase(self.sim.time)],
                 s.angles,
-                s.velocities,
+                np.minimum(np.maximum(s.velocities, -MAX_OBS_VELOCITY), MAX_OBS_VELOCITY),
                 s.link_positions.ravel(),
                 s.link_quaternions[: len(SEGMENT_LINKS)].ravel(),
             ]

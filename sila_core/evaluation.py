@@ -99,7 +99,7 @@ def evaluate(
     finally:
         env.close()
     term_values = {k: np.asarray(v) for k, v in values.items()}
-    term_sums = {k: float(w * term_values[k].sum()) for k, w in zip(TERMS, weights)}
+    term_sums = {k: float(w * term_values[k].sum()) for k, w in zip(TERMS, weights, strict=False)}
     trace = EpisodeTrace(
         time=np.asarray(rows["time"]),
         phase=np.asarray(rows["phase"]),

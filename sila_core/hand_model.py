@@ -138,7 +138,7 @@ def generate_urdf() -> str:
     for fg in finger_geometry():
         parent = "palm"
         origin_xyz, origin_rpy = fg.base_xyz, fg.base_rpy
-        for kind, segment, length in zip(JOINT_KINDS, ("proximal", "middle", "distal"), fg.lengths):
+        for kind, segment, length in zip(JOINT_KINDS, ("proximal", "middle", "distal"), fg.lengths, strict=False):
             link = f"{fg.name}_{segment}"
             parts.append(_segment_link(link, length, fg.radius, "skin"))
             parts.append(

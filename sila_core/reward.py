@@ -131,7 +131,7 @@ def combine(errors: dict[str, float], config: RewardConfig) -> RewardTerms:
     eps = np.array([errors[n] for n in TERMS])
     values = np.exp(-config.scales * eps)
     total = float(np.dot(config.weights, values))
-    return RewardTerms(total, dict(errors), {n: float(v) for n, v in zip(TERMS, values)})
+    return RewardTerms(total, dict(errors), {n: float(v) for n, v in zip(TERMS, values, strict=False)})
 
 
 def single_axis_pose_error(sim_angles: np.ndarray, ref_angles: np.ndarray) -> float:

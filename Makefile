@@ -1,0 +1,38 @@
+# Two commands do all the set-up on a fresh machine with Python 3.11:
+#   make demo   installs into .venv (if missing) and runs the main job on its embedded default
+#   make test   installs into .venv (if missing) and runs the test suite
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.sila-installed
+DEMO_SPEC ?= sweeps/pd-quick.yaml
+
+.PHONY: install demo test lint bench clean
+
+install: $(STAMP)
+
+# constraints.txt pins the tested set; torch==2.13.0 is the local CPU wheel, so no CUDA build is
+# pulled. mediapipe 0.10.14 goes in with --no-deps: its protobuf<5 pin stops Ray's node from
+# starting, and its opencv-contrib-python clashes with the headless OpenCV (see README).
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q -c constraints.txt torch==2.13.0
+	$(BIN)/pip install -q -c constraints.txt -e ".[dev]"
+	$(BIN)/pip install -q --no-deps mediapipe==0.10.14
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/sila-orchestrate evaluate sila_core/motions/A.parquet
+
+test: $(STAMP)
+	$(BIN)/ruff check sila_core orchestrator tests benchmarks
+	$(BIN)/python -m pytest -q -rs
+
+lint: $(STAMP)
+	$(BIN)/ruff check sila_core orchestrator tests benchmarks
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/env_throughput.py
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

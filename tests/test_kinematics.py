@@ -1,0 +1,46 @@
+"""Forward kinematics of the reference agree with PyBullet on the same pose."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sila_core.kinematics import FastHandKinematics, HandKinematics
+from sila_core.sim import HandSim
+
+
+def test_fingertips_agree_with_simulator_reset_to_the_same_pose() -> None:
+    rng = np.random.default_rng(0)
+    kin = HandKinematics()
+    with HandSim() as sim:
+        for _ in range(20):
+            pose = rng.uniform(0.0, 2.0, 15)
+            sim.reset(pose)
+            state = sim.state()
+            np.testing.assert_allclose(state.angles, pose, atol=1e-12)
+            poses = kin.forward(pose)
+            np.testing.assert_allclose(kin.fingertips(pose), state.fingertips, atol=1e-6)
+            np.testing.assert_allclose(poses.positions, state.link_positions, atol=1e-6)
+            # Quaternions up to sign.
+            dots = np.abs(np.sum(poses.quaternions * state.link_quaternions, axis=1))
+            np.testing.assert_allclose(dots, 1.0, atol=1e-6)
+
+
+def test_fast_kinematics_equals_the_general_one() -> None:
+    rng = np.random.default_rng(1)
+    kin, fast = HandKinematics(), FastHandKinematics()
+    batch = rng.uniform(0.0, 2.0, (16, 15))
+    positions, quats = fast.forward_batch(batch)
+    for k, pose in enumerate(batch):
+        ref = kin.forward(pose)
+        np.testing.assert_allclose(positions[k], ref.positions, atol=1e-12)
+        np.testing.assert_allclose(quats[k], ref.quaternions[:15], atol=1e-12)
+    np.testing.assert_allclose(fast.fingertips(batch[0]), kin.fingertips(batch[0]), atol=1e-12)
+
+
+def test_open_hand_fingertips_are_anthropometric() -> None:
+    tips = HandKinematics().fingertips(np.zeros(15))
+    # Open hand: middle fingertip about 0.17-0.19 m above the wrist (a 0.19 m hand).
+    assert 0.16 < tips[2, 2] < 0.20
+    # Bending every finger pulls the tips toward the palm side (-y).
+    bent = HandKinematics().fingertips(np.full(15, 1.0))
+    assert np.all(bent[1:, 1] < tips[1:, 1] - 0.02)
