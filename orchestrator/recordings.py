@@ -1,0 +1,598 @@
+"""Rerun recordings of evaluations and video extractions: the only module that imports rerun.
+
+An evaluation recording (`write_evaluation_recording`) holds, on the timelines `step` (control
+step, a sequence) and `sim_time` (simulated seconds, a duration):
+
+    joints/<finger>/<mcp|pip|dip>/angle/{reference,simulated,pd_target}   rad
+    joints/<finger>/<mcp|pip|dip>/velocity/{reference,simulated}         rad/s
+    reward/terms/<term>      each term's value exp(-k eps), in [0, 1], before weighting
+    reward/errors/<term>     each term's error eps
+    reward/total             the step's reward (weighted sum of the terms, at most 1)
+    reward/cumulative        the running score (a 2000-step episode scores at most 2000)
+    reference_hand/..., simulated_hand/...   the project's URDF, twice, animated by joint transforms
+    reference_hand/fingertips, simulated_hand/fingertips (+ .../fingertip_trail)   3D points
+    metadata                 static text (Markdown + JSON); also the recording property `sila`
+
+Series names and colours are logged once, as static data: reference is blue, simulated orange,
+in three shades (MCP dark, PIP medium, DIP light) so the three joints of a finger plot apart.
+The two hands stand side by side (reference on -x, simulated on +x) in the same colours.
+
+Every write goes to a temporary file in the destination folder that is renamed over the final
+path only once Rerun has flushed and closed it, so an interrupted write leaves no `.rrd` that
+claims to be complete. Data goes in with `send_columns`, a handful of calls per entity, not one
+`log` call per scalar per step.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+import uuid
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from sila_core.errors import SiLaError
+from sila_core.evaluation import EvaluationResult
+from sila_core.hand_model import FINGERS, JOINT_KINDS, JOINT_NAMES, NUM_JOINTS, URDF_PATH
+
+APPLICATION_ID = "sila"
+RECORDING_SUFFIX = ".rrd"
+STEP_TIMELINE = "step"
+TIME_TIMELINE = "sim_time"
+FRAME_TIMELINE = "frame"
+VIDEO_TIME_TIMELINE = "video_time"
+
+SOURCES = ("reference", "simulated")
+# Tab10 blue and orange, in three shades (MCP, PIP, DIP): one hue per source everywhere.
+SOURCE_SHADES: dict[str, tuple[tuple[int, int, int], ...]] = {
+    "reference": ((20, 80, 150), (31, 119, 180), (110, 170, 225)),
+    "simulated": ((190, 80, 0), (255, 127, 14), (255, 185, 110)),
+}
+HAND_COLORS: dict[str, tuple[int, int, int]] = {"reference": (120, 165, 220), "simulated": (245, 160, 95)}
+TARGET_COLOR = (140, 140, 140)
+# Reference hand on the left, simulated on the right; the palm is 0.08 m wide and the thumb
+# sticks out about 0.07 m on +x, so 0.10 m either side keeps them apart.
+HAND_OFFSETS_M: dict[str, tuple[float, float, float]] = {"reference": (-0.10, 0.0, 0.0), "simulated": (0.10, 0.0, 0.0)}
+TRAIL_STEPS = 60  # fingertip trail length: 0.25 s at the 240 Hz control rate
+TERM_COLORS = ((214, 39, 40), (44, 160, 44), (148, 103, 189), (140, 86, 75))
+
+# MediaPipe Hands' 21 landmarks: wrist, then 4 per finger (thumb, index, middle, ring, pinky).
+NUM_LANDMARKS = 21
+HAND_STRIPS: tuple[tuple[int, ...], ...] = (
+    (0, 1, 2, 3, 4),
+    (0, 5, 6, 7, 8),
+    (9, 10, 11, 12),
+    (13, 14, 15, 16),
+    (0, 17, 18, 19, 20),
+    (5, 9, 13, 17),
+)
+RAW_COLOR = (160, 160, 160)
+SMOOTHED_COLOR = (31, 119, 180)
+LANDMARK_COLOR = (0, 220, 90)
+JPEG_QUALITY = 80
+
+
+# ---- paths -------------------------------------------------------------------------------
+
+
+def check_recording_path(path: str | Path) -> Path:
+    """Fail with a one-line SiLaError unless a recording can be written at `path`.
+
+    Callers run this before an episode, so that a bad path costs nothing. It creates missing
+    parent folders (sweeps write under artifacts/<sweep>/recordings/) and proves the folder
+    is writable by creating and removing a temporary file there.
+    """
+    path = Path(path)
+    if path.suffix != RECORDING_SUFFIX:
+        raise SiLaError(f"recording path {path}: expected a file name ending in {RECORDING_SUFFIX}")
+    if path.is_dir():
+        raise SiLaError(f"recording path {path} is a directory, expected a {RECORDING_SUFFIX} file")
+    parent = path.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SiLaError(f"recording path {path}: cannot create folder {parent} ({exc.strerror or exc})") from None
+    if not parent.is_dir():
+        raise SiLaError(f"recording path {path}: {parent} is not a folder")
+    try:
+        with tempfile.NamedTemporaryFile(dir=parent, prefix=f".{path.name}.", suffix=".check"):
+            pass
+    except OSError as exc:
+        raise SiLaError(f"recording path {path}: folder {parent} is not writable ({exc.strerror or exc})") from None
+    if path.exists() and not os.access(path, os.W_OK):
+        raise SiLaError(f"recording path {path}: the existing file is not writable")
+    return path
+
+
+def recordings_dir(sweep_dir: str | Path) -> Path:
+    """Where a sweep keeps its recordings: <sweep_dir>/recordings/."""
+    return Path(sweep_dir) / "recordings"
+
+
+def trial_recording_path(sweep_dir: str | Path, trial: str) -> Path:
+    """<sweep_dir>/recordings/<trial>.rrd, with the trial name made safe as a file name."""
+    safe = "".join(c if c.isalnum() or c in "-_.=" else "_" for c in str(trial)).strip(".") or "trial"
+    return recordings_dir(sweep_dir) / f"{safe}{RECORDING_SUFFIX}"
+
+
+def find_recordings(path: str | Path) -> list[Path]:
+    """The .rrd files a path names: the file itself, a folder's *.rrd, or a sweep's recordings/*.rrd."""
+    path = Path(path)
+    if not path.exists():
+        raise SiLaError(f"{path}: no such file or folder")
+    if path.is_file():
+        if path.suffix != RECORDING_SUFFIX:
+            raise SiLaError(f"{path}: not a Rerun recording, expected a {RECORDING_SUFFIX} file")
+        return [path]
+    found = sorted(path.glob(f"*{RECORDING_SUFFIX}"))
+    if not found and recordings_dir(path).is_dir():
+        found = sorted(recordings_dir(path).glob(f"*{RECORDING_SUFFIX}"))
+    if not found:
+        raise SiLaError(f"{path}: no {RECORDING_SUFFIX} files in it or in {recordings_dir(path)}")
+    return found
+
+
+@contextlib.contextmanager
+def _atomic_recording(path: Path, name: str, blueprint: rrb.Blueprint) -> Iterator[rr.RecordingStream]:
+    """A recording stream saved to a temporary file that replaces `path` only on success."""
+    check_recording_path(path)
+    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
+    os.close(fd)
+    tmp = Path(tmp_name)
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4(), send_properties=True)
+    try:
+        rec.save(tmp, default_blueprint=blueprint)
+        rec.send_recording_name(name)
+        yield rec
+        rec.flush()
+        # disconnect() closes the file sink and writes the footer (chunk manifest) that
+        # Rerun's reader needs; only then is the file complete.
+        rec.disconnect()
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(Exception):
+            rec.disconnect()
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+# ---- shared helpers ------------------------------------------------------------------------
+
+
+def _json_safe(value: Any) -> Any:
+    """Metadata as plain JSON types (numpy scalars and arrays, Paths and the like become text or lists)."""
+    if isinstance(value, Mapping):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _json_safe(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
+
+
+def _flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(_flatten(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def _log_metadata(rec: rr.RecordingStream, title: str, metadata: Mapping[str, Any]) -> None:
+    safe = _json_safe(dict(metadata))
+    lines = [f"# {title}", ""]
+    for key, value in _flatten(safe).items():
+        lines.append(f"- **{key}**: {json.dumps(value) if not isinstance(value, str) else value}")
+    lines += ["", "```json", json.dumps(safe, indent=2, sort_keys=True), "```", ""]
+    rec.log("metadata", rr.TextDocument("\n".join(lines), media_type=rr.MediaType.MARKDOWN), static=True)
+    # The same values as a recording property, so they show in the viewer's recording panel.
+    values = {k: (json.dumps(v) if isinstance(v, list) or v is None else v) for k, v in _flatten(safe).items()}
+    if values:
+        rec.send_property("sila", rr.AnyValues(**values))
+
+
+def _series(rec: rr.RecordingStream, entity: str, indexes: list[rr.TimeColumn], values: np.ndarray) -> None:
+    rec.send_columns(entity, indexes=indexes, columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)))
+
+
+def _style(rec: rr.RecordingStream, entity: str, name: str, color: tuple[int, int, int], width: float = 1.5,
+           visible: bool = True) -> None:
+    rec.log(entity, rr.SeriesLines(names=name, colors=[color], widths=width, visible_series=[visible]), static=True)
+
+
+def joint_entity(joint: str, quantity: str, source: str) -> str:
+    """e.g. joint_entity("index_dip", "angle", "simulated") -> "joints/index/dip/angle/simulated"."""
+    finger, kind = joint.rsplit("_", 1)
+    return f"joints/{finger}/{kind}/{quantity}/{source}"
+
+
+def _as_time_columns(steps: np.ndarray, seconds: np.ndarray, step_name: str, time_name: str) -> list[rr.TimeColumn]:
+    return [rr.TimeColumn(step_name, sequence=steps), rr.TimeColumn(time_name, duration=seconds)]
+
+
+# ---- evaluation recordings ----------------------------------------------------------------
+
+
+def _visual_geometry_kinds(urdf_path: Path) -> dict[str, list[str]]:
+    """For each link, the geometry tag of each <visual> in file order (as Rerun numbers them)."""
+    root = ET.parse(urdf_path).getroot()
+    kinds: dict[str, list[str]] = {}
+    for link in root.findall("link"):
+        tags = []
+        for visual in link.findall("visual"):
+            geometry = visual.find("geometry")
+            shape = next(iter(geometry), None) if geometry is not None else None
+            tags.append(shape.tag if shape is not None else "")
+        kinds[link.get("name", "")] = tags
+    return kinds
+
+
+def _tint(rec: rr.RecordingStream, tree: rr.urdf.UrdfTree, kinds: dict[str, list[str]], color: tuple[int, int, int]) -> None:
+    """Recolour one hand's visual geometry, so the two hands tell apart at a glance.
+
+    Static data is last-write-wins per component, so logging colours again on the URDF's own
+    geometry entities overrides the materials the URDF loader set.
+    """
+    archetypes = {"cylinder": rr.Cylinders3D, "sphere": rr.Ellipsoids3D, "box": rr.Boxes3D, "capsule": rr.Capsules3D}
+    for link, tags in kinds.items():
+        for entity, tag in zip(tree.get_visual_geometry_paths(link), tags):
+            archetype = archetypes.get(tag)
+            if archetype is not None:
+                rec.log(entity, archetype.from_fields(colors=[color]), static=True)
+
+
+def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np.ndarray,
+              indexes: list[rr.TimeColumn], kinds: dict[str, list[str]]) -> None:
+    prefix = f"{source}_hand"
+    tree = rr.urdf.UrdfTree.from_file_path(
+        URDF_PATH, entity_path_prefix=prefix, frame_prefix=f"{source}/",
+        static_transform_entity_path=f"{prefix}/tf_static",
+    )
+    tree.log_urdf_to_recording(rec)
+    _tint(rec, tree, kinds, HAND_COLORS[source])
+    palm = f"{source}/{tree.root_link().name}"
+    # The URDF's root frame hangs free; attach it to the scene root, offset to one side.
+    rec.log(prefix, rr.Transform3D(translation=HAND_OFFSETS_M[source], parent_frame="tf#/", child_frame=palm), static=True)
+    for joint in tree.joints():
+        if joint.joint_type == "fixed":
+            continue
+        j = JOINT_NAMES.index(joint.name)
+        # clamp=False: a simulated joint a hair past its limit is drawn where it really is.
+        columns = joint.compute_transform_columns(angles[:, j].tolist(), clamp=False)
+        rec.send_columns(f"{prefix}/joint_transforms/{joint.name}", indexes=indexes, columns=columns)
+    steps = len(tips)
+    flat = np.asarray(tips, dtype=np.float32).reshape(steps * tips.shape[1], 3)
+    lengths = [tips.shape[1]] * steps
+    for entity, radius in ((f"{prefix}/fingertips", 0.0045), (f"{prefix}/fingertip_trail", 0.0015)):
+        rec.log(entity, rr.CoordinateFrame(palm), static=True)
+        rec.log(entity, rr.Points3D.from_fields(colors=[SOURCE_SHADES[source][1]], radii=radius), static=True)
+        rec.send_columns(entity, indexes=indexes, columns=rr.Points3D.columns(positions=flat).partition(lengths))
+
+
+def _evaluation_blueprint(terms: Iterable[str]) -> rrb.Blueprint:
+    trail = rrb.VisibleTimeRanges(
+        [
+            rrb.VisibleTimeRange(STEP_TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seq=-TRAIL_STEPS),
+                                 end=rrb.TimeRangeBoundary.cursor_relative()),
+            rrb.VisibleTimeRange(TIME_TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_STEPS / 240),
+                                 end=rrb.TimeRangeBoundary.cursor_relative()),
+        ]
+    )
+    hands = rrb.Spatial3DView(
+        name="Hands: reference (blue, left) vs simulated (orange, right)",
+        origin="/",
+        contents=[
+            "+ /reference_hand/**",
+            "+ /simulated_hand/**",
+            "- /reference_hand/sila_hand/collision_geometries/**",
+            "- /simulated_hand/sila_hand/collision_geometries/**",
+        ],
+        overrides={f"/{s}_hand/fingertip_trail": trail for s in SOURCES},
+    )
+    per_finger = [
+        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/joints/{finger}", contents="$origin/*/angle/**")
+        for finger in FINGERS
+    ]
+    per_finger_velocity = [
+        rrb.TimeSeriesView(name=f"{finger} velocity (rad/s)", origin=f"/joints/{finger}", contents="$origin/*/velocity/**")
+        for finger in FINGERS
+    ]
+    rewards = rrb.Tabs(
+        rrb.TimeSeriesView(name="Reward terms", origin="/reward/terms"),
+        rrb.TimeSeriesView(name="Reward per step", origin="/reward/total"),
+        rrb.TimeSeriesView(name="Cumulative reward", origin="/reward/cumulative"),
+        rrb.TimeSeriesView(name="Term errors", origin="/reward/errors"),
+        rrb.TextDocumentView(name="Metadata", origin="/metadata"),
+    )
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(hands, rewards, row_shares=[3, 2]),
+            rrb.Tabs(
+                rrb.Grid(*per_finger, name="Angles: reference vs simulated"),
+                rrb.Grid(*per_finger_velocity, name="Velocities: reference vs simulated"),
+            ),
+            column_shares=[2, 3],
+        ),
+        rrb.TimePanel(state="expanded"),
+        collapse_panels=False,
+    )
+
+
+def evaluation_metadata(
+    result: EvaluationResult,
+    *,
+    algorithm: str | None = None,
+    seed: int | None = None,
+    env_config: Any | None = None,
+    hyperparameters: Mapping[str, Any] | None = None,
+    **extra: Any,
+) -> dict[str, Any]:
+    """The metadata a recording of `result` should carry, for callers that have a config at hand.
+
+    `env_config` is an EnvConfig (its gains and reward weights are copied out); anything in
+    `extra` (trial name, sweep, policy path, ...) is kept as given.
+    """
+    meta: dict[str, Any] = {
+        "motion": result.motion,
+        "algorithm": algorithm or result.controller,
+        "controller": result.controller,
+        "seed": seed,
+        "steps": result.steps,
+        "cumulative_reward": result.total,
+        "term_sums": dict(result.term_sums),
+    }
+    if env_config is not None:
+        cfg = env_config.to_dict() if hasattr(env_config, "to_dict") else dict(env_config)
+        sim = cfg.get("sim", {})
+        meta["gains"] = {k: sim[k] for k in ("kp", "kd", "max_force") if k in sim}
+        meta["env"] = cfg
+    if hyperparameters:
+        meta["hyperparameters"] = dict(hyperparameters)
+    meta.update(extra)
+    return meta
+
+
+def write_evaluation_recording(result: EvaluationResult, path: Path, metadata: dict) -> Path:
+    """Write `result` (one evaluation episode) as a Rerun recording at `path` and return the path.
+
+    `metadata` is stored as static text and recording properties; the motion, controller,
+    step count and cumulative reward are always added from `result` (values in `metadata`
+    win where the keys coincide, e.g. a more specific "algorithm").
+    """
+    path = Path(path)
+    trace = result.trace
+    steps = len(trace.reward)
+    if steps == 0:
+        raise SiLaError("evaluation result has no steps to record")
+    step_index = np.arange(1, steps + 1, dtype=np.int64)  # step k ends at time trace.time[k-1]
+    indexes = _as_time_columns(step_index, np.asarray(trace.time, dtype=np.float64), STEP_TIMELINE, TIME_TIMELINE)
+    meta = {
+        "motion": result.motion,
+        "algorithm": result.controller,
+        "controller": result.controller,
+        "steps": result.steps,
+        "cumulative_reward": result.total,
+        "term_sums": dict(result.term_sums),
+        **(metadata or {}),
+    }
+    name = f"{meta.get('algorithm', result.controller)} on {result.motion}"
+    with _atomic_recording(path, name, _evaluation_blueprint(trace.term_values)) as rec:
+        rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # the hand's fingers point along +z
+        _log_metadata(rec, f"SiLa evaluation: {name}", meta)
+        _log_joint_series(rec, result, indexes)
+        _log_rewards(rec, result, indexes)
+        kinds = _visual_geometry_kinds(URDF_PATH)
+        _log_hand(rec, "reference", trace.ref_angles, trace.ref_tips, indexes, kinds)
+        _log_hand(rec, "simulated", trace.sim_angles, trace.sim_tips, indexes, kinds)
+    return path
+
+
+def _log_joint_series(rec: rr.RecordingStream, result: EvaluationResult, indexes: list[rr.TimeColumn]) -> None:
+    t = result.trace
+    data = {
+        ("angle", "reference"): t.ref_angles,
+        ("angle", "simulated"): t.sim_angles,
+        ("velocity", "reference"): t.ref_velocities,
+        ("velocity", "simulated"): t.sim_velocities,
+    }
+    for j, joint in enumerate(JOINT_NAMES):
+        finger, kind = joint.rsplit("_", 1)
+        shade = JOINT_KINDS.index(kind)
+        label = f"{finger} {kind.upper()}"
+        for (quantity, source), values in data.items():
+            entity = joint_entity(joint, quantity, source)
+            _style(rec, entity, f"{label} {source}", SOURCE_SHADES[source][shade])
+            _series(rec, entity, indexes, values[:, j])
+        # The PD target a controller chose; hidden until switched on in the legend.
+        entity = joint_entity(joint, "angle", "pd_target")
+        _style(rec, entity, f"{label} PD target", TARGET_COLOR, width=1.0, visible=False)
+        _series(rec, entity, indexes, t.targets[:, j])
+
+
+def _log_rewards(rec: rr.RecordingStream, result: EvaluationResult, indexes: list[rr.TimeColumn]) -> None:
+    t = result.trace
+    for i, term in enumerate(t.term_values):
+        color = TERM_COLORS[i % len(TERM_COLORS)]
+        _style(rec, f"reward/terms/{term}", term, color)
+        _series(rec, f"reward/terms/{term}", indexes, t.term_values[term])
+        _style(rec, f"reward/errors/{term}", f"{term} error", color)
+        _series(rec, f"reward/errors/{term}", indexes, t.term_errors[term])
+    _style(rec, "reward/total", "reward", (50, 50, 50))
+    _series(rec, "reward/total", indexes, t.reward)
+    _style(rec, "reward/cumulative", "cumulative reward", (50, 50, 50))
+    _series(rec, "reward/cumulative", indexes, np.cumsum(t.reward))
+
+
+# ---- video-extraction recordings ----------------------------------------------------------
+
+
+def _encode_jpeg(frame: np.ndarray, quality: int) -> bytes:
+    import cv2  # opencv-python-headless; imported here so evaluation recordings never need it
+
+    arr = np.asarray(frame)
+    if arr.ndim != 3 or arr.shape[2] != 3 or arr.dtype != np.uint8:
+        raise SiLaError(f"video frame: shape {arr.shape} dtype {arr.dtype}, expected HxWx3 uint8 RGB")
+    ok, buf = cv2.imencode(".jpg", arr[:, :, ::-1], [int(cv2.IMWRITE_JPEG_QUALITY), int(quality)])
+    if not ok:
+        raise SiLaError(f"video frame: JPEG encoding failed for shape {arr.shape}")
+    return buf.tobytes()
+
+
+def _check_series(name: str, value: np.ndarray | None, shape_tail: tuple[int, ...], frames: int | None) -> np.ndarray | None:
+    if value is None:
+        return None
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
+        want = ", ".join(["T", *map(str, shape_tail)])
+        raise SiLaError(f"{name}: shape {arr.shape}, expected ({want})")
+    if frames is not None and arr.shape[0] != frames:
+        raise SiLaError(f"{name}: {arr.shape[0]} rows, expected {frames} (one per frame)")
+    return arr
+
+
+def _points_by_frame(points: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, list[int], list[np.ndarray], list[int]]:
+    """Flattened landmark points and hand strips per frame; a frame with any NaN gets none."""
+    flat, lengths, strips, strip_lengths = [], [], [], []
+    for frame in points:
+        if np.all(np.isfinite(frame)):
+            p = (frame * scale).astype(np.float32)
+            flat.append(p)
+            lengths.append(len(p))
+            strips.extend(p[list(s)] for s in HAND_STRIPS)
+            strip_lengths.append(len(HAND_STRIPS))
+        else:
+            lengths.append(0)
+            strip_lengths.append(0)
+    dim = points.shape[2]
+    positions = np.concatenate(flat) if flat else np.zeros((0, dim), dtype=np.float32)
+    return positions, lengths, strips, strip_lengths
+
+
+def write_extraction_recording(
+    path: str | Path,
+    *,
+    frames: Iterable[np.ndarray] | np.ndarray | None,
+    landmarks_2d: np.ndarray,
+    world_landmarks: np.ndarray | None,
+    raw_angles: np.ndarray,
+    smoothed_angles: np.ndarray | None,
+    fps: float,
+    metadata: Mapping[str, Any] | None = None,
+    normalized: bool | None = None,
+    jpeg_quality: int = JPEG_QUALITY,
+) -> Path:
+    """Write a video extraction (issue 6) as a Rerun recording at `path` and return the path.
+
+    frames           T RGB uint8 HxWx3 images (any iterable: a generator is encoded frame by
+                     frame as JPEG, never held in memory as pixels), or None for no video.
+    landmarks_2d     (T, 21, 2) image landmarks, NaN in frames with no detection; normalised
+                     [0, 1] coordinates or pixels. `normalized=None` guesses: all values <= 1.5
+                     means normalised (scaled by the frame size).
+    world_landmarks  (T, 21, 3) metres (MediaPipe's world landmarks: origin near the hand centre,
+                     y down), NaN where none, or None.
+    raw_angles, smoothed_angles   (T, 15) radians in joint order (smoothed may be None).
+    fps              the video's frame rate: the `video_time` timeline is frame / fps.
+    Timelines: `frame` (sequence, 0-based) and `video_time`.
+    """
+    path = Path(path)
+    check_recording_path(path)
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise SiLaError(f"fps: {fps!r}, expected a positive number")
+    raw = _check_series("raw_angles", raw_angles, (NUM_JOINTS,), None)
+    assert raw is not None
+    count = raw.shape[0]
+    if count == 0:
+        raise SiLaError("raw_angles: no frames to record")
+    smooth = _check_series("smoothed_angles", smoothed_angles, (NUM_JOINTS,), count)
+    lm2d = _check_series("landmarks_2d", landmarks_2d, (NUM_LANDMARKS, 2), count)
+    world = _check_series("world_landmarks", world_landmarks, (NUM_LANDMARKS, 3), count)
+    assert lm2d is not None
+
+    # Encode frames first (the slow part), before any file is opened.
+    blobs: list[bytes] = []
+    size: tuple[int, int] | None = None  # (width, height)
+    if frames is not None:
+        for frame in frames:
+            if size is None:
+                size = (int(np.shape(frame)[1]), int(np.shape(frame)[0]))
+            blobs.append(_encode_jpeg(frame, jpeg_quality))
+        if len(blobs) != count:
+            raise SiLaError(f"frames: {len(blobs)} frames, expected {count} (one per row of raw_angles)")
+    if normalized is None:
+        finite = lm2d[np.isfinite(lm2d)]
+        normalized = bool(finite.size == 0 or np.max(np.abs(finite)) <= 1.5)
+    scale = np.array(size if (normalized and size is not None) else (1.0, 1.0), dtype=np.float64)
+
+    frame_index = np.arange(count, dtype=np.int64)
+    indexes = _as_time_columns(frame_index, frame_index / float(fps), FRAME_TIMELINE, VIDEO_TIME_TIMELINE)
+    meta = {"fps": float(fps), "frames": count, "video": bool(blobs), "normalized_landmarks": normalized,
+            **(metadata or {})}
+    name = f"extraction of {meta.get('video_path', meta.get('motion', path.stem))}"
+    with _atomic_recording(path, name, _extraction_blueprint()) as rec:
+        _log_metadata(rec, f"SiLa extraction: {name}", meta)
+        if blobs:
+            rec.send_columns("video/frame", indexes=indexes,
+                             columns=rr.EncodedImage.columns(blob=blobs, media_type=["image/jpeg"] * count))
+        positions, lengths, strips, strip_lengths = _points_by_frame(lm2d, scale)
+        rec.log("video/landmarks", rr.Points2D.from_fields(colors=[LANDMARK_COLOR], radii=3.0), static=True)
+        rec.send_columns("video/landmarks", indexes=indexes, columns=rr.Points2D.columns(positions=positions).partition(lengths))
+        rec.log("video/skeleton", rr.LineStrips2D.from_fields(colors=[LANDMARK_COLOR], radii=1.0), static=True)
+        rec.send_columns("video/skeleton", indexes=indexes,
+                         columns=rr.LineStrips2D.columns(strips=strips).partition(strip_lengths))
+        if world is not None:
+            rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Y_DOWN, static=True)
+            positions, lengths, strips, strip_lengths = _points_by_frame(world, np.ones(3))
+            rec.log("world/landmarks", rr.Points3D.from_fields(colors=[LANDMARK_COLOR], radii=0.003), static=True)
+            rec.send_columns("world/landmarks", indexes=indexes, columns=rr.Points3D.columns(positions=positions).partition(lengths))
+            rec.log("world/skeleton", rr.LineStrips3D.from_fields(colors=[SMOOTHED_COLOR], radii=0.0012), static=True)
+            rec.send_columns("world/skeleton", indexes=indexes,
+                             columns=rr.LineStrips3D.columns(strips=strips).partition(strip_lengths))
+        for j, joint in enumerate(JOINT_NAMES):
+            finger, kind = joint.rsplit("_", 1)
+            for source, values, color in (("raw", raw, RAW_COLOR), ("smoothed", smooth, SMOOTHED_COLOR)):
+                if values is None:
+                    continue
+                entity = f"angles/{finger}/{kind}/{source}"
+                shade = np.array(color) * (1.0 - 0.25 * JOINT_KINDS.index(kind)) + 255 * 0.25 * JOINT_KINDS.index(kind)
+                _style(rec, entity, f"{finger} {kind.upper()} {source}", tuple(int(c) for c in shade))
+                _series(rec, entity, indexes, values[:, j])
+    return path
+
+
+def _extraction_blueprint() -> rrb.Blueprint:
+    per_finger = [
+        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/angles/{finger}") for finger in FINGERS
+    ]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial2DView(name="Video + 2D landmarks", origin="/video"),
+                rrb.Spatial3DView(name="World landmarks (m)", origin="/world"),
+            ),
+            rrb.Tabs(
+                rrb.Grid(*per_finger, name="Extracted angles: raw vs smoothed"),
+                rrb.TextDocumentView(name="Metadata", origin="/metadata"),
+            ),
+            column_shares=[2, 3],
+        ),
+        rrb.TimePanel(state="expanded"),
+        collapse_panels=False,
+    )
