@@ -20,6 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kp", type=float, default=SimConfig.kp, help=f"PD position gain (default {SimConfig.kp})")
     p.add_argument("--kd", type=float, default=SimConfig.kd, help=f"PD velocity gain (default {SimConfig.kd})")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--policy", default=None, help="score this saved policy (DIR/model.zip from `train`) instead of retargeting")
 
 
 def print_result(result: EvaluationResult, as_json: bool) -> None:
@@ -33,6 +34,12 @@ def print_result(result: EvaluationResult, as_json: bool) -> None:
 
 def run(args: argparse.Namespace) -> int:
     motion = load_motion(args.motion)
+    if getattr(args, "policy", None):
+        # A policy is scored with the env config it was trained with (gains, action mode).
+        from sila_core.training import evaluate_policy
+
+        print_result(evaluate_policy(args.policy, motion, args.steps), args.json)
+        return 0
     config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd))
     result = evaluate_retargeting(motion, args.steps, config)
     print_result(result, args.json)

@@ -1,0 +1,69 @@
+"""`sila-orchestrate train MOTION`: train one PPO or SAC policy and write it to --out."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sila_core.errors import ConfigError
+from sila_core.motion import load_motion
+from sila_core.training import TrainConfig, train
+from sila_core.training_presets import ALGOS, PRESETS
+
+NAME = "train"
+HELP = "Train a PPO or SAC policy to imitate a motion; writes model.zip, config, run info and curve.parquet."
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("motion", help="motion file: SiLa Parquet or DeepMimic JSON")
+    # Algorithm and preset are validated by TrainConfig, so the message is SiLa's one line.
+    p.add_argument("--algo", default="ppo", help=f"one of {', '.join(ALGOS)} (default ppo)")
+    p.add_argument("--preset", default="fast", help=f"one of {', '.join(PRESETS)} (default fast)")
+    p.add_argument("--steps", type=int, default=None, help="env steps to train (default: the preset's, 200000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the preset's)")
+    p.add_argument("--eval-every", type=int, default=None, help="env steps between evaluations (default: the preset's)")
+    p.add_argument("--hidden", default=None, help="MLP hidden sizes, comma-separated, e.g. 1024,512")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
+                   help="override an SB3 parameter, e.g. --set learning_rate=1e-4 (repeatable)")
+    p.add_argument("--out", required=True, type=Path, help="output folder (created)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _overrides(args: argparse.Namespace) -> dict:
+    over: dict = {"seed": args.seed}
+    if args.steps is not None:
+        over["total_steps"] = args.steps
+    if args.n_envs is not None:
+        over["n_envs"] = args.n_envs
+    if args.eval_every is not None:
+        over["eval_every"] = args.eval_every
+    if args.hidden:
+        try:
+            over["hidden_sizes"] = tuple(int(x) for x in args.hidden.split(","))
+        except ValueError:
+            raise ConfigError(f"--hidden: {args.hidden!r}, expected comma-separated integers such as 1024,512") from None
+    params = {}
+    for item in args.set:
+        key, sep, raw = item.partition("=")
+        if not sep:
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
+        try:
+            params[key] = json.loads(raw)
+        except json.JSONDecodeError:
+            params[key] = raw  # a bare string such as ent_coef=auto
+    if params:
+        over["algo_params"] = params
+    return over
+
+
+def run(args: argparse.Namespace) -> int:
+    config = TrainConfig.from_preset(args.algo, args.preset, **_overrides(args))
+    motion = load_motion(args.motion)
+    result = train(config, motion, args.out, progress=not args.no_progress)
+    print(
+        f"{config.algo} ({config.preset}) on {motion.name}: {result.final_reward:.1f} / {config.eval_steps} "
+        f"after {result.steps} steps in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {args.out}"
+    )
+    return 0

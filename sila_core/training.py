@@ -1,0 +1,645 @@
+"""Learning: train PPO or SAC (Stable-Baselines3) to imitate a reference motion.
+
+`train(config, motion, out_dir)` trains one policy and evaluates it periodically with the
+fixed protocol of `sila_core.evaluation` (2000 steps from phase 0, no early termination), so
+every point of the learning curve compares with retargeting and with the paper's Table II.
+
+What a run writes into `out_dir` (each file atomically: temp file + os.replace, so a crash
+leaves the previous version readable):
+    model.zip       the latest checkpoint, an SB3 zip (PPO.load / SAC.load work on it); it also
+                    holds `sila_policy.json`: the observation-normaliser statistics, the env
+                    config and the observation layout, so the zip alone is a usable policy
+    best_model.zip  the checkpoint with the best evaluation so far
+    curve.parquet   one row per evaluation: steps, wall seconds, reward, per-term sums
+    config.json     the resolved TrainConfig
+    run.json        seed, git commit, motion, versions, status (running/finished/pruned/failed)
+
+The presets and the reasons for their values are in `sila_core.training_presets`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tempfile
+import time
+import zipfile
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from sila_core.env import OBS_SIZE, EnvConfig, ImitationEnv
+from sila_core.errors import ConfigError, PolicyError
+from sila_core.evaluation import EvaluationResult, evaluate
+from sila_core.hand_model import NUM_JOINTS
+from sila_core.motion import ReferenceMotion
+from sila_core.reward import TERMS
+from sila_core.training_presets import ALGOS, PRESETS, SB3_KWARGS, SPECIAL_KEYS, preset_values
+
+# Names the observation layout documented in sila_core.env; a policy saved for another layout
+# (another size or meaning of the observation vector) is refused at load time.
+OBS_LAYOUT = f"sila-obs-v1/{OBS_SIZE}"
+POLICY_META = "sila_policy.json"
+MODEL_FILE = "model.zip"
+BEST_MODEL_FILE = "best_model.zip"
+CURVE_FILE = "curve.parquet"
+
+
+# ---- config ------------------------------------------------------------------------------
+def _freeze(d: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(d))
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run. Build it with `TrainConfig.from_preset(algo, preset, **overrides)`."""
+
+    algo: str = "ppo"
+    preset: str = "fast"
+    total_steps: int = 200_000
+    seed: int = 0
+    n_envs: int = 2
+    hidden_sizes: tuple[int, ...] = (256, 256)
+    # SB3 constructor kwargs (learning_rate, n_steps, batch_size, gamma, ...), plus the keys of
+    # training_presets.SPECIAL_KEYS that SiLa routes itself (log_std_init, weight_decay, ...).
+    algo_params: Mapping[str, Any] = field(default_factory=dict)
+    env: EnvConfig = field(default_factory=EnvConfig)
+    normalize_observations: bool = True
+    eval_every: int = 20_000  # env steps (all envs together) between evaluations
+    eval_steps: int = 2000
+    checkpoint_best: bool = True  # also keep best_model.zip
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGOS:
+            raise ConfigError(f"algo: {self.algo!r}, expected one of {', '.join(ALGOS)}")
+        if self.preset not in PRESETS:
+            raise ConfigError(f"preset: {self.preset!r}, expected one of {', '.join(PRESETS)}")
+        for name, low in (("total_steps", 0), ("seed", 0), ("n_envs", 1), ("eval_every", 1), ("eval_steps", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ConfigError(f"{name}: {v!r}, expected an integer >= {low}")
+        if self.eval_steps > 2000:
+            raise ConfigError(f"eval_steps: {self.eval_steps}, expected at most 2000 (the paper's protocol)")
+        hs = tuple(self.hidden_sizes) if isinstance(self.hidden_sizes, (list, tuple)) else None
+        if not hs or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hs):
+            raise ConfigError(f"hidden_sizes: {self.hidden_sizes!r}, expected a non-empty list of positive integers")
+        object.__setattr__(self, "hidden_sizes", hs)
+        if not isinstance(self.env, EnvConfig):
+            raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
+        if not isinstance(self.normalize_observations, bool):
+            raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
+        if not isinstance(self.algo_params, Mapping):
+            raise ConfigError(f"algo_params: {type(self.algo_params).__name__}, expected a mapping")
+        allowed = SB3_KWARGS[self.algo] | SPECIAL_KEYS[self.algo]
+        unknown = sorted(set(self.algo_params) - allowed)
+        if unknown:
+            raise ConfigError(
+                f"algo_params: unknown key(s) {', '.join(unknown)} for {self.algo}, expected some of {', '.join(sorted(allowed))}"
+            )
+        for key in ("learning_rate", "gamma"):
+            v = self.algo_params.get(key)
+            if v is not None and not (isinstance(v, (int, float)) and v > 0):
+                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive number")
+        for key in ("n_steps", "batch_size", "n_epochs", "gradient_steps", "buffer_size", "learning_starts"):
+            v = self.algo_params.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "learning_starts" else 1)):
+                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
+        object.__setattr__(self, "algo_params", _freeze(self.algo_params))
+
+    # ---- construction ------------------------------------------------------------------
+    @classmethod
+    def from_preset(cls, algo: str, preset: str = "fast", **overrides: Any) -> TrainConfig:
+        """The preset's values, then `overrides` (algo_params and env merge key by key)."""
+        if algo not in ALGOS:
+            raise ConfigError(f"algo: {algo!r}, expected one of {', '.join(ALGOS)}")
+        if preset not in PRESETS:
+            raise ConfigError(f"preset: {preset!r}, expected one of {', '.join(PRESETS)}")
+        base = preset_values(algo, preset)
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise ConfigError(f"unknown TrainConfig key(s) {', '.join(unknown)}, expected some of {', '.join(sorted(known))}")
+        data = dict(base)
+        for key, val in overrides.items():
+            if key == "algo_params" and isinstance(val, Mapping):
+                data["algo_params"] = {**base["algo_params"], **val}
+            elif key == "env" and isinstance(val, Mapping):
+                data["env"] = _merge(base["env"], val)
+            else:
+                data[key] = val
+        return cls.from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "algo": self.algo,
+            "preset": self.preset,
+            "total_steps": self.total_steps,
+            "seed": self.seed,
+            "n_envs": self.n_envs,
+            "hidden_sizes": list(self.hidden_sizes),
+            "algo_params": dict(self.algo_params),
+            "env": self.env.to_dict(),
+            "normalize_observations": self.normalize_observations,
+            "eval_every": self.eval_every,
+            "eval_steps": self.eval_steps,
+            "checkpoint_best": self.checkpoint_best,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"train config: {type(data).__name__}, expected a mapping")
+        data = dict(data)
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(f"unknown TrainConfig key(s) {', '.join(unknown)}, expected some of {', '.join(sorted(known))}")
+        env = data.get("env")
+        if isinstance(env, Mapping):
+            data["env"] = EnvConfig.from_dict(dict(env))
+        if isinstance(data.get("hidden_sizes"), list):
+            data["hidden_sizes"] = tuple(data["hidden_sizes"])
+        try:
+            return cls(**data)
+        except TypeError as exc:  # e.g. a value of the wrong kind deep inside EnvConfig
+            raise ConfigError(f"train config: {exc}") from None
+
+
+def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else v
+    return out
+
+
+# ---- results -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CurvePoint:
+    steps: int  # env steps, all envs together
+    wall_seconds: float  # since training started, evaluations included
+    reward: float  # 2000-step deterministic score
+    term_sums: dict[str, float]
+    eval_seconds: float = 0.0  # of wall_seconds, the part spent in evaluations
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    final_reward: float
+    final_term_sums: dict[str, float]
+    curve: list[CurvePoint]
+    model_path: Path | None
+    out_dir: Path | None
+    pruned: bool
+    steps: int
+    wall_seconds: float
+    best_reward: float = float("nan")
+    best_model_path: Path | None = None
+
+
+# ---- observation normaliser and policy controller ---------------------------------------
+@dataclass(frozen=True)
+class ObsNormalizer:
+    """VecNormalize's observation transform with frozen statistics."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    epsilon: float = 1e-8
+    clip: float = 10.0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        z = (np.asarray(obs, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mean": self.mean.tolist(), "var": self.var.tolist(), "epsilon": self.epsilon, "clip": self.clip}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> ObsNormalizer:
+        return cls(np.asarray(d["mean"], dtype=np.float64), np.asarray(d["var"], dtype=np.float64), float(d["epsilon"]), float(d["clip"]))
+
+    @classmethod
+    def from_vecnormalize(cls, venv: Any) -> ObsNormalizer:
+        rms = venv.obs_rms
+        return cls(np.array(rms.mean, dtype=np.float64), np.array(rms.var, dtype=np.float64), float(venv.epsilon), float(venv.clip_obs))
+
+
+class PolicyController:
+    """A trained policy as a `sila_core.env.Controller`: targets = env.action_to_targets(action).
+
+    Deterministic (the mean action). Unpacks as `model, normalizer = load_policy(path)`.
+    """
+
+    def __init__(self, model: Any, normalizer: ObsNormalizer | None, env_config: EnvConfig, name: str = "policy") -> None:
+        self.model = model
+        self.normalizer = normalizer
+        self.env_config = env_config
+        self.name = name
+
+    def action(self, observation: np.ndarray) -> np.ndarray:
+        obs = self.normalizer(observation) if self.normalizer is not None else np.asarray(observation, dtype=np.float32)
+        action, _ = self.model.predict(obs, deterministic=True)
+        return np.asarray(action, dtype=np.float64)
+
+    def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
+        return env.action_to_targets(self.action(observation))
+
+    def __iter__(self):  # noqa: ANN204 - tuple-style unpacking (model, normalizer)
+        return iter((self.model, self.normalizer))
+
+
+def _algo_class(algo: str) -> Any:
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def load_policy(path: str | Path) -> PolicyController:
+    """Load a SiLa policy zip (or any SB3 PPO/SAC zip with a matching observation space)."""
+    path = Path(path)
+    if not path.is_file():
+        raise PolicyError(f"{path}: no such file, expected an SB3 policy .zip written by `sila-orchestrate train`")
+    if not zipfile.is_zipfile(path):
+        raise PolicyError(f"{path}: not a zip archive, expected an SB3 policy .zip")
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+        if "data" not in names or "policy.pth" not in names:
+            raise PolicyError(f"{path}: a zip without SB3's data and policy.pth, expected an SB3 policy .zip")
+        meta = json.loads(zf.read(POLICY_META)) if POLICY_META in names else {}
+        try:
+            data = json.loads(zf.read("data"))
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            raise PolicyError(f"{path}: SB3 data is not readable JSON, expected an SB3 policy .zip") from None
+    layout = meta.get("obs_layout")
+    if layout is not None and layout != OBS_LAYOUT:
+        raise PolicyError(f"{path}: trained for observation layout {layout}, expected {OBS_LAYOUT}")
+    algo = meta.get("algo") or _guess_algo(data)
+    if algo not in ALGOS:
+        raise PolicyError(f"{path}: policy class {algo!r}, expected a PPO or SAC policy")
+    import torch
+
+    torch.set_num_threads(1)
+    try:
+        model = _algo_class(algo).load(path, device="cpu")
+    except Exception as exc:  # SB3 raises many kinds on a damaged or foreign zip
+        raise PolicyError(f"{path}: SB3 could not load it ({type(exc).__name__}), expected an SB3 {algo.upper()} zip") from None
+    obs_shape = tuple(model.observation_space.shape or ())
+    if obs_shape != (OBS_SIZE,):
+        raise PolicyError(f"{path}: trained for observations of shape {obs_shape}, expected ({OBS_SIZE},) ({OBS_LAYOUT})")
+    act_shape = tuple(model.action_space.shape or ())
+    if act_shape != (NUM_JOINTS,):
+        raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({NUM_JOINTS},)")
+    normalizer = ObsNormalizer.from_dict(meta["normalizer"]) if meta.get("normalizer") else None
+    env_config = EnvConfig.from_dict(meta["env"]) if meta.get("env") else EnvConfig()
+    return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}")
+
+
+def _guess_algo(data: Mapping[str, Any]) -> str | None:
+    text = json.dumps(data.get("policy_class", ""))
+    if "ActorCritic" in text:
+        return "ppo"
+    if "SACPolicy" in text or "sac.policies" in text:
+        return "sac"
+    return None
+
+
+def evaluate_policy(path: str | Path, motion: ReferenceMotion, steps: int = 2000) -> EvaluationResult:
+    """Score a saved policy with the same fixed protocol as retargeting."""
+    ctrl = load_policy(path)
+    return evaluate(ctrl, motion, steps, ctrl.env_config, name=ctrl.name)
+
+
+# ---- environment construction -------------------------------------------------------------
+class _EnvFactory:
+    """Picklable env constructor for SubprocVecEnv workers."""
+
+    def __init__(self, motion: ReferenceMotion, config: EnvConfig) -> None:
+        self.motion = motion
+        self.config = config
+
+    def __call__(self) -> Any:
+        import torch
+        from stable_baselines3.common.monitor import Monitor
+
+        torch.set_num_threads(1)  # workers only step physics; never let torch spawn threads there
+        return Monitor(ImitationEnv(self.motion, self.config))
+
+
+def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    fns = [_EnvFactory(motion, config.env) for _ in range(config.n_envs)]
+    venv = SubprocVecEnv(fns) if config.n_envs > 1 else DummyVecEnv(fns)
+    if config.normalize_observations:
+        # Rewards are already in [0, 1] per step; normalising them would only add noise.
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
+    return venv
+
+
+def _build_model(config: TrainConfig, venv: Any) -> Any:
+    import torch
+
+    params = dict(config.algo_params)
+    policy_kwargs: dict[str, Any] = {}
+    hs = list(config.hidden_sizes)
+    policy_kwargs["net_arch"] = {"pi": hs, "vf": hs} if config.algo == "ppo" else {"pi": hs, "qf": hs}
+    log_std_init = params.pop("log_std_init", None)
+    action_init_gain = params.pop("action_init_gain", None)
+    weight_decay = params.pop("weight_decay", None)
+    if "ortho_init" in params:
+        policy_kwargs["ortho_init"] = params.pop("ortho_init")
+    if "n_critics" in params:
+        policy_kwargs["n_critics"] = params.pop("n_critics")
+    if config.algo == "ppo" and log_std_init is not None:
+        policy_kwargs["log_std_init"] = float(log_std_init)
+    if weight_decay:
+        policy_kwargs["optimizer_kwargs"] = {"weight_decay": float(weight_decay)}
+    if config.algo == "sac" and isinstance(params.get("train_freq"), list):
+        params["train_freq"] = tuple(params["train_freq"])
+    model = _algo_class(config.algo)(
+        "MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params
+    )
+    with torch.no_grad():
+        if config.algo == "sac":
+            actor = model.policy.actor
+            if action_init_gain is not None:
+                # Residual SAC should start at retargeting: a near-zero mean layer makes the
+                # initial deterministic action ~0 (PPO gets this from SB3's gain-0.01 init).
+                torch.nn.init.orthogonal_(actor.mu.weight, gain=float(action_init_gain))
+                actor.mu.bias.zero_()
+            if log_std_init is not None:
+                # SB3's SAC ignores log_std_init without gSDE; start the exploration noise small
+                # by setting the bias of the state-dependent log-std head instead.
+                actor.log_std.weight.mul_(0.01)
+                actor.log_std.bias.fill_(float(log_std_init))
+        elif action_init_gain is not None:
+            torch.nn.init.orthogonal_(model.policy.action_net.weight, gain=float(action_init_gain))
+            model.policy.action_net.bias.zero_()
+    return model
+
+
+# ---- atomic writes ------------------------------------------------------------------------
+def _atomic_write(path: Path, write: Callable[[str], None]) -> None:
+    # Keep the real suffix on the temp name: SB3's save appends ".zip" to names without it.
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix or ".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    _atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(obj, indent=2, default=str) + "\n"))
+
+
+def curve_table(curve: list[CurvePoint]) -> Any:
+    import pyarrow as pa
+
+    cols: dict[str, Any] = {
+        "steps": pa.array([c.steps for c in curve], pa.int64()),
+        "wall_seconds": pa.array([c.wall_seconds for c in curve], pa.float64()),
+        "eval_seconds": pa.array([c.eval_seconds for c in curve], pa.float64()),
+        "reward": pa.array([c.reward for c in curve], pa.float64()),
+    }
+    for t in TERMS:
+        cols[f"sum_{t}"] = pa.array([c.term_sums.get(t, float("nan")) for c in curve], pa.float64())
+    return pa.table(cols)
+
+
+def read_curve(path: str | Path) -> list[CurvePoint]:
+    import pyarrow.parquet as pq
+
+    rows = pq.read_table(Path(path)).to_pylist()
+    return [
+        CurvePoint(
+            int(r["steps"]), float(r["wall_seconds"]), float(r["reward"]),
+            {t: float(r[f"sum_{t}"]) for t in TERMS}, float(r.get("eval_seconds", 0.0)),
+        )
+        for r in rows
+    ]
+
+
+def _write_curve(path: Path, curve: list[CurvePoint]) -> None:
+    import pyarrow.parquet as pq
+
+    table = curve_table(curve)
+    _atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def save_policy(model: Any, path: Path, config: TrainConfig, normalizer: ObsNormalizer | None, extra: Mapping[str, Any] | None = None) -> Path:
+    """SB3 zip plus SiLa's metadata entry, written atomically."""
+    meta = {
+        "format": "sila-policy-1",
+        "algo": config.algo,
+        "obs_layout": OBS_LAYOUT,
+        "env": config.env.to_dict(),
+        "normalizer": normalizer.to_dict() if normalizer is not None else None,
+        "train_config": config.to_dict(),
+        **(dict(extra) if extra else {}),
+    }
+
+    def write(tmp: str) -> None:
+        model.save(tmp)
+        with zipfile.ZipFile(tmp, "a") as zf:
+            zf.writestr(POLICY_META, json.dumps(meta))
+
+    _atomic_write(path, write)
+    return path
+
+
+def git_commit() -> str | None:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=Path(__file__).resolve().parent, capture_output=True, text=True, timeout=5
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    commit = out.stdout.strip()
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--untracked-files=no"], cwd=Path(__file__).resolve().parent,
+        capture_output=True, text=True, timeout=5,
+    ).stdout.strip()
+    return commit + ("-dirty" if dirty else "")
+
+
+# ---- training -----------------------------------------------------------------------------
+class _Progress:
+    """A rich progress bar: steps, last evaluation, steps/s, ETA."""
+
+    def __init__(self, total: int, label: str) -> None:
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self._bar = Progress(
+            TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("reward {task.fields[reward]}"), TextColumn("{task.fields[sps]} steps/s"),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), transient=False,
+        )
+        self._task = self._bar.add_task(label, total=total, reward="-", sps="-")
+        self._bar.start()
+
+    def update(self, steps: int, sps: float, reward: float | None = None) -> None:
+        fields_: dict[str, Any] = {"sps": f"{sps:.0f}"}
+        if reward is not None:
+            fields_["reward"] = f"{reward:.1f}"
+        self._bar.update(self._task, completed=steps, **fields_)
+
+    def close(self) -> None:
+        self._bar.stop()
+
+
+def train(
+    config: TrainConfig,
+    motion: ReferenceMotion,
+    out_dir: Path | None = None,
+    *,
+    progress: bool = False,
+    on_evaluation: Callable[[CurvePoint], bool] | None = None,
+) -> TrainResult:
+    """Train one policy; evaluate every `config.eval_every` steps (and at 0 and at the end).
+
+    `on_evaluation(point)` is called after each evaluation; returning True stops training
+    (TrainResult.pruned is True), e.g. for Optuna pruning.
+    """
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.utils import set_random_seed
+
+    if not isinstance(config, TrainConfig):
+        raise ConfigError(f"config: {type(config).__name__}, expected a TrainConfig")
+    if not isinstance(motion, ReferenceMotion):
+        raise ConfigError(f"motion: {type(motion).__name__}, expected a ReferenceMotion")
+    torch.set_num_threads(1)
+    set_random_seed(config.seed)
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        _write_json(out / "config.json", config.to_dict())
+    run_info: dict[str, Any] = {
+        "seed": config.seed,
+        "git_commit": git_commit(),
+        "motion": motion.name,
+        "motion_source": motion.source,
+        "started_unix": time.time(),
+        "status": "running",
+        "versions": _versions(),
+    }
+    if out is not None:
+        _write_json(out / "run.json", run_info)
+
+    venv = _make_vec_env(config, motion)
+    bar = _Progress(config.total_steps, f"{config.algo} {config.preset} {motion.name}") if progress else None
+    curve: list[CurvePoint] = []
+    state = {"pruned": False, "eval_seconds": 0.0, "best": -float("inf"), "next_eval": config.eval_every}
+    start = time.perf_counter()
+    model = None
+    try:
+        model = _build_model(config, venv)
+
+        def normalizer() -> ObsNormalizer | None:
+            return ObsNormalizer.from_vecnormalize(venv) if config.normalize_observations else None
+
+        def do_eval(steps: int) -> CurvePoint:
+            t0 = time.perf_counter()
+            ctrl = PolicyController(model, normalizer(), config.env)
+            res = evaluate(ctrl, motion, config.eval_steps, config.env)
+            state["eval_seconds"] += time.perf_counter() - t0
+            point = CurvePoint(steps, time.perf_counter() - start, res.total, dict(res.term_sums), state["eval_seconds"])
+            curve.append(point)
+            if out is not None:
+                # Checkpoint before the curve, so every curve row has its checkpoint on disk.
+                save_policy(model, out / MODEL_FILE, config, ctrl.normalizer, {"steps": steps, "reward": res.total})
+                if config.checkpoint_best and res.total > state["best"]:
+                    save_policy(model, out / BEST_MODEL_FILE, config, ctrl.normalizer, {"steps": steps, "reward": res.total})
+                _write_curve(out / CURVE_FILE, curve)
+            state["best"] = max(state["best"], res.total)
+            if bar is not None:
+                bar.update(steps, _train_sps(point), res.total)
+            if on_evaluation is not None and on_evaluation(point):
+                state["pruned"] = True
+            return point
+
+        class _Callback(BaseCallback):
+            def _on_step(self) -> bool:
+                n = self.num_timesteps
+                if bar is not None and n % 500 < config.n_envs:
+                    elapsed = time.perf_counter() - start - state["eval_seconds"]
+                    bar.update(n, n / max(elapsed, 1e-9))
+                if n >= state["next_eval"] and n < config.total_steps:
+                    while state["next_eval"] <= n:
+                        state["next_eval"] += config.eval_every
+                    do_eval(n)
+                    if state["pruned"]:
+                        return False
+                return True
+
+        do_eval(0)
+        if not state["pruned"] and config.total_steps > 0:
+            model.learn(total_timesteps=config.total_steps, callback=_Callback(), progress_bar=False)
+            if not state["pruned"]:
+                do_eval(int(model.num_timesteps))
+    except BaseException as exc:
+        run_info["status"] = "failed"
+        run_info["error"] = f"{type(exc).__name__}: {exc}"
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+        venv.close()
+        run_info["wall_seconds"] = time.perf_counter() - start
+        if run_info["status"] == "running":
+            run_info["status"] = "pruned" if state["pruned"] else "finished"
+        if out is not None:
+            run_info["curve_rows"] = len(curve)
+            _write_json(out / "run.json", run_info)
+
+    last = curve[-1]
+    best_path = out / BEST_MODEL_FILE if out is not None and config.checkpoint_best else None
+    return TrainResult(
+        final_reward=last.reward,
+        final_term_sums=dict(last.term_sums),
+        curve=curve,
+        model_path=out / MODEL_FILE if out is not None else None,
+        out_dir=out,
+        pruned=bool(state["pruned"]),
+        steps=last.steps,
+        wall_seconds=run_info["wall_seconds"],
+        best_reward=float(state["best"]),
+        best_model_path=best_path,
+    )
+
+
+def _train_sps(point: CurvePoint) -> float:
+    t = point.wall_seconds - point.eval_seconds
+    return point.steps / t if t > 0 else 0.0
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    return {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__, "gymnasium": gymnasium.__version__}
+
+
+def config_with(config: TrainConfig, **changes: Any) -> TrainConfig:
+    """`dataclasses.replace` that re-validates (frozen configs are validated in __post_init__)."""
+    return replace(config, **changes)

@@ -1,0 +1,104 @@
+"""Training presets: `paper` (the authors' formulation) and `fast` (what learns quickly here).
+
+Values are plain data so that `TrainConfig.from_preset` can merge overrides into them and a
+resolved config round-trips through JSON.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from sila_core.env import EnvConfig
+
+ALGOS: tuple[str, ...] = ("ppo", "sac")
+PRESETS: tuple[str, ...] = ("fast", "paper")
+
+# SB3 constructor keyword arguments a config may set (SB3 2.9). SiLa sets policy, env, seed,
+# device, verbose and policy_kwargs itself.
+SB3_KWARGS: dict[str, frozenset[str]] = {
+    "ppo": frozenset(
+        "learning_rate n_steps batch_size n_epochs gamma gae_lambda clip_range clip_range_vf normalize_advantage "
+        "ent_coef vf_coef max_grad_norm use_sde sde_sample_freq target_kl stats_window_size".split()
+    ),
+    "sac": frozenset(
+        "learning_rate buffer_size learning_starts batch_size tau gamma train_freq gradient_steps "
+        "optimize_memory_usage n_steps ent_coef target_update_interval target_entropy use_sde sde_sample_freq "
+        "use_sde_at_warmup stats_window_size".split()
+    ),
+}
+# Keys SiLa routes itself: log_std_init (PPO: policy_kwargs; SAC: the log-std head's bias),
+# weight_decay (optimizer_kwargs), action_init_gain (orthogonal-init gain of the action-mean
+# layer, bias zeroed), ortho_init (PPO), n_critics (SAC).
+SPECIAL_KEYS: dict[str, frozenset[str]] = {
+    "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init"}),
+    "sac": frozenset({"log_std_init", "weight_decay", "action_init_gain", "n_critics"}),
+}
+
+# The paper's formulation (authors' code, ../shared/data/README.md): absolute PD targets
+# (action + 1 rad), random start phase, 2000-step episodes, no early termination.
+_PAPER_ENV = EnvConfig(action_mode="absolute", episode_steps=2000, random_start=True, termination_pose_error=None)
+
+# fast: residual actions around the reference (action 0 == retargeting, so learning starts at
+# the baseline instead of at ~800), reference-state initialisation at a random phase, and short
+# 500-step training episodes (more distinct start phases per env step).
+_FAST_ENV = EnvConfig(action_mode="residual", residual_scale=0.3, episode_steps=500, random_start=True)
+
+_PRESETS: dict[tuple[str, str], dict[str, Any]] = {
+    ("ppo", "paper"): {
+        "hidden_sizes": (1024, 512),
+        "n_envs": 2,
+        "normalize_observations": True,
+        "env": _PAPER_ENV,
+        "eval_every": 50_000,
+        # The authors' PPO values; log_std_init is SB3's default (their code sets none).
+        "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
+    },
+    ("ppo", "fast"): {
+        "hidden_sizes": (256, 256),
+        "n_envs": 2,
+        "normalize_observations": True,
+        "env": _FAST_ENV,
+        "eval_every": 20_000,
+        # The NOTES prototype's values: exploration std e^-1.5 = 0.22 of the action unit
+        # (0.067 rad at residual_scale 0.3) and a short horizon (gamma 0.95 ~ 20 steps).
+        "algo_params": {
+            "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 2048, "batch_size": 256, "n_epochs": 5,
+            "log_std_init": -1.5,
+        },
+    },
+    ("sac", "paper"): {
+        # The paper gives no SAC values; its network and formulation with SB3's SAC, except
+        # train_freq/gradient_steps, since SB3's defaults run ~26 steps/s at 1024/512 on a CPU.
+        "hidden_sizes": (1024, 512),
+        "n_envs": 2,
+        "normalize_observations": True,
+        "env": _PAPER_ENV,
+        "eval_every": 50_000,
+        "algo_params": {
+            "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 1_000_000,
+            "learning_starts": 10_000, "train_freq": 64, "gradient_steps": 8,
+        },
+    },
+    ("sac", "fast"): {
+        "hidden_sizes": (256, 256),
+        "n_envs": 2,
+        "normalize_observations": True,
+        "env": _FAST_ENV,
+        "eval_every": 20_000,
+        "algo_params": {
+            "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
+            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 8,
+            "action_init_gain": 0.01, "log_std_init": -3.0,
+        },
+    },
+}
+
+
+def preset_values(algo: str, preset: str) -> dict[str, Any]:
+    """The preset as a plain dict of TrainConfig fields (env as a dict)."""
+    v = copy.deepcopy(_PRESETS[(algo, preset)])
+    v["env"] = v["env"].to_dict()
+    v["algo"] = algo
+    v["preset"] = preset
+    return v
