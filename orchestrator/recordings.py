@@ -253,8 +253,10 @@ def _tint(rec: rr.RecordingStream, tree: rr.urdf.UrdfTree, kinds: dict[str, list
     """
     archetypes = {"cylinder": rr.Cylinders3D, "sphere": rr.Ellipsoids3D, "box": rr.Boxes3D, "capsule": rr.Capsules3D}
     for link, tags in kinds.items():
-        for entity, tag in zip(tree.get_visual_geometry_paths(link), tags):
-            archetype = archetypes.get(tag)
+        for entity in tree.get_visual_geometry_paths(link):
+            # Rerun names a link's visuals .../visual_<i>, i counting <visual> tags in file order.
+            i = int(entity.rsplit("_", 1)[1])
+            archetype = archetypes.get(tags[i]) if i < len(tags) else None
             if archetype is not None:
                 rec.log(entity, archetype.from_fields(colors=[color]), static=True)
 
@@ -596,3 +598,66 @@ def _extraction_blueprint() -> rrb.Blueprint:
         rrb.TimePanel(state="expanded"),
         collapse_panels=False,
     )
+
+
+# ---- reading recordings back (tests, sweeps, tools) ---------------------------------------
+
+
+def recording_entities(path: str | Path) -> set[str]:
+    """Entity paths stored in a recording (e.g. "/joints/index/dip/angle/simulated")."""
+    from rerun.chunk import RrdReader
+
+    return set(RrdReader(str(path)).store().schema().entity_paths())
+
+
+def has_blueprint(path: str | Path) -> bool:
+    """Whether the file carries a blueprint store (the default layout) beside its recording."""
+    from rerun.chunk import RrdReader
+
+    return bool(RrdReader(str(path)).blueprints())
+
+
+def read_scalar_series(path: str | Path, timeline: str = STEP_TIMELINE) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every scalar series in a recording: entity path -> (timeline values, float64 values), sorted by time."""
+    from rerun.chunk import RrdReader
+
+    parts: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for chunk in RrdReader(str(path)).stream():
+        if chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        if "Scalars:scalars" not in names or timeline not in names:
+            continue
+        scalars = batch.column(names.index("Scalars:scalars"))
+        times = batch.column(names.index(timeline)).cast("int64").to_numpy(zero_copy_only=False)
+        values = scalars.flatten().to_numpy(zero_copy_only=False).astype(np.float64)
+        if len(values) != len(times):
+            raise SiLaError(f"{path}: {chunk.entity_path} has rows with several scalars; not a single series")
+        parts.setdefault(chunk.entity_path, []).append((times, values))
+    out = {}
+    for entity, pieces in parts.items():
+        times = np.concatenate([p[0] for p in pieces])
+        values = np.concatenate([p[1] for p in pieces])
+        order = np.argsort(times, kind="stable")
+        out[entity] = (times[order], values[order])
+    return out
+
+
+def read_static_text(path: str | Path, entity: str = "/metadata") -> str:
+    """The static TextDocument logged at `entity` (the metadata Markdown, with its JSON block)."""
+    from rerun.chunk import RrdReader
+
+    for chunk in RrdReader(str(path)).stream():
+        if chunk.entity_path == entity and chunk.is_static:
+            batch = chunk.to_record_batch()
+            if "TextDocument:text" in batch.schema.names:
+                return str(batch.column(batch.schema.names.index("TextDocument:text")).to_pylist()[-1][0])
+    raise SiLaError(f"{path}: no text at {entity}")
+
+
+def read_metadata(path: str | Path) -> dict[str, Any]:
+    """The metadata dict a recording was written with (parsed back from its JSON block)."""
+    text = read_static_text(path)
+    block = text.split("```json", 1)[1].split("```", 1)[0]
+    return json.loads(block)

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
+from typing import Any
 
 from sila_core.env import EnvConfig
 from sila_core.evaluation import EvaluationResult, evaluate_retargeting
@@ -20,6 +23,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kp", type=float, default=SimConfig.kp, help=f"PD position gain (default {SimConfig.kp})")
     p.add_argument("--kd", type=float, default=SimConfig.kd, help=f"PD velocity gain (default {SimConfig.kd})")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--record", metavar="FILE.rrd", default=None,
+                   help="also write a Rerun recording of the episode (open it with `sila-orchestrate view FILE.rrd`)")
     p.add_argument("--policy", default=None, help="score this saved policy (DIR/model.zip from `train`) instead of retargeting")
 
 
@@ -33,14 +38,34 @@ def print_result(result: EvaluationResult, as_json: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    record = None
+    if getattr(args, "record", None):
+        # Imported only here: rerun takes about a second to import. A bad path fails before the episode.
+        from orchestrator.recordings import check_recording_path
+
+        record = check_recording_path(args.record)
     motion = load_motion(args.motion)
     if getattr(args, "policy", None):
         # A policy is scored with the env config it was trained with (gains, action mode).
         from sila_core.training import evaluate_policy
 
-        print_result(evaluate_policy(args.policy, motion, args.steps), args.json)
+        result = evaluate_policy(args.policy, motion, args.steps)
+        print_result(result, args.json)
+        if record is not None:
+            _save_recording(result, record, policy=str(args.policy), motion_file=str(args.motion))
         return 0
     config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd))
     result = evaluate_retargeting(motion, args.steps, config)
     print_result(result, args.json)
+    if record is not None:
+        _save_recording(result, record, algorithm="retargeting", env_config=config, motion_file=str(args.motion))
     return 0
+
+
+def _save_recording(result: EvaluationResult, path: Path, **metadata: Any) -> None:
+    from orchestrator.recordings import evaluation_metadata, write_evaluation_recording
+
+    # seed 0: the evaluation protocol always resets with seed 0 at phase 0.
+    meta = evaluation_metadata(result, seed=0, **metadata)
+    # stderr, so that --json output on stdout stays one JSON object.
+    print(f"recording: {write_evaluation_recording(result, path, meta)}", file=sys.stderr)

@@ -1,0 +1,297 @@
+"""Rerun recordings: written with orchestrator.recordings, read back with Rerun's own reader."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator import recordings
+from orchestrator.cli import main
+from sila_core.errors import SiLaError
+from sila_core.evaluation import EvaluationResult, evaluate_retargeting
+from sila_core.hand_model import FINGERS, JOINT_NAMES
+from sila_core.motion import random_motion
+from sila_core.reward import TERMS
+
+STEPS = 200
+
+
+@pytest.fixture(scope="module")
+def result() -> EvaluationResult:
+    return evaluate_retargeting(random_motion(0), steps=STEPS)
+
+
+@pytest.fixture(scope="module")
+def recording(result: EvaluationResult, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("rec") / "nested" / "eval.rrd"  # the folder does not exist yet
+    meta = recordings.evaluation_metadata(
+        result, algorithm="retargeting", seed=0, hyperparameters={"lr": 3e-4, "net": [256, 256]}, trial="t0"
+    )
+    assert recordings.write_evaluation_recording(result, path, meta) == path
+    return path
+
+
+@pytest.fixture(scope="module")
+def series(recording: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    return recordings.read_scalar_series(recording)
+
+
+def test_joint_series_equal_the_evaluation(result: EvaluationResult, series: dict) -> None:
+    t = result.trace
+    expected = {
+        ("angle", "reference"): t.ref_angles,
+        ("angle", "simulated"): t.sim_angles,
+        ("velocity", "reference"): t.ref_velocities,
+        ("velocity", "simulated"): t.sim_velocities,
+        ("angle", "pd_target"): t.targets,
+    }
+    for j, joint in enumerate(JOINT_NAMES):
+        for (quantity, source), values in expected.items():
+            entity = "/" + recordings.joint_entity(joint, quantity, source)
+            steps, got = series[entity]
+            np.testing.assert_array_equal(steps, np.arange(1, STEPS + 1))
+            # Scalars are float64 in Rerun: the round trip is exact.
+            np.testing.assert_array_equal(got, values[:, j], err_msg=entity)
+
+
+def test_reward_series(result: EvaluationResult, series: dict) -> None:
+    t = result.trace
+    for term in TERMS:
+        np.testing.assert_array_equal(series[f"/reward/terms/{term}"][1], t.term_values[term])
+        np.testing.assert_array_equal(series[f"/reward/errors/{term}"][1], t.term_errors[term])
+    np.testing.assert_array_equal(series["/reward/total"][1], t.reward)
+    cumulative = series["/reward/cumulative"][1]
+    assert cumulative[-1] == pytest.approx(result.total, rel=1e-12)
+
+
+def test_sim_time_timeline(result: EvaluationResult, recording: Path) -> None:
+    seconds = recordings.read_scalar_series(recording, timeline=recordings.TIME_TIMELINE)["/reward/total"][0]
+    np.testing.assert_allclose(seconds / 1e9, result.trace.time, atol=1e-9)  # a duration, in ns
+
+
+def test_expected_entities(recording: Path) -> None:
+    entities = recordings.recording_entities(recording)
+    for finger in FINGERS:
+        for kind in ("mcp", "pip", "dip"):
+            for quantity in ("angle", "velocity"):
+                for source in ("reference", "simulated"):
+                    assert f"/joints/{finger}/{kind}/{quantity}/{source}" in entities
+    for source in ("reference", "simulated"):
+        assert f"/{source}_hand/fingertips" in entities
+        assert f"/{source}_hand/fingertip_trail" in entities
+        assert f"/{source}_hand/sila_hand" in entities  # the URDF root, from Rerun's URDF loader
+        for joint in JOINT_NAMES:
+            assert f"/{source}_hand/joint_transforms/{joint}" in entities
+        assert any(e.startswith(f"/{source}_hand/sila_hand/visual_geometries/") for e in entities)
+    for name in ("/reward/total", "/reward/cumulative", "/metadata"):
+        assert name in entities
+
+
+def test_blueprint_present(recording: Path) -> None:
+    assert recordings.has_blueprint(recording)
+
+
+def test_metadata(result: EvaluationResult, recording: Path) -> None:
+    meta = recordings.read_metadata(recording)
+    assert meta["motion"] == result.motion
+    assert meta["algorithm"] == "retargeting"
+    assert meta["seed"] == 0
+    assert meta["cumulative_reward"] == pytest.approx(result.total)
+    assert meta["hyperparameters"] == {"lr": 3e-4, "net": [256, 256]}
+    assert meta["trial"] == "t0"
+
+
+def test_joint_transforms_follow_the_simulated_angles(result: EvaluationResult, recording: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    j = JOINT_NAMES.index("index_dip")
+    for chunk in RrdReader(str(recording)).stream():
+        if chunk.entity_path == "/simulated_hand/joint_transforms/index_dip" and not chunk.is_static:
+            batch = chunk.to_record_batch()
+            quats = np.array([row[0] for row in batch.column(batch.schema.names.index("Transform3D:quaternion")).to_pylist()])
+            frames = batch.column(batch.schema.names.index("Transform3D:child_frame")).to_pylist()
+            break
+    else:
+        pytest.fail("no joint transform for index_dip")
+    assert frames[0] == ["simulated/index_distal"]
+    # A revolute joint about x with an identity origin rotation: q = (sin(a/2), 0, 0, cos(a/2)).
+    angles = 2 * np.arctan2(quats[:, 0], quats[:, 3])
+    np.testing.assert_allclose(angles, result.trace.sim_angles[:, j], atol=1e-6)  # float32 quaternions
+
+
+def test_unwritable_path_is_a_clear_error(tmp_path: Path) -> None:
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("not a folder")
+    with pytest.raises(SiLaError, match="cannot create folder"):
+        recordings.check_recording_path(blocker / "sub" / "x.rrd")
+    with pytest.raises(SiLaError, match="ending in .rrd"):
+        recordings.check_recording_path(tmp_path / "x.txt")
+    with pytest.raises(SiLaError, match="is a directory"):
+        (tmp_path / "d.rrd").mkdir()
+        recordings.check_recording_path(tmp_path / "d.rrd")
+
+
+def test_evaluate_record_checks_the_path_before_the_episode(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    from orchestrator.commands import evaluate
+
+    def must_not_run(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the episode ran before the recording path was checked")
+
+    monkeypatch.setattr(evaluate, "evaluate_retargeting", must_not_run)
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("")
+    code = main(["evaluate", "no-such-motion.parquet", "--record", str(blocker / "x.rrd")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "recording path" in err[0]
+
+
+def test_evaluate_record_writes_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    motion = tmp_path / "m.parquet"
+    random_motion(1).save(motion)
+    out = tmp_path / "out.rrd"
+    assert main(["evaluate", str(motion), "--steps", "20", "--json", "--record", str(out)]) == 0
+    assert out.is_file()
+    meta = recordings.read_metadata(out)
+    assert meta["gains"]["kp"] == pytest.approx(0.22)
+    assert meta["steps"] == 20
+    assert "recording:" in capsys.readouterr().err
+
+
+def test_interrupted_write_leaves_no_file(result: EvaluationResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / "x.rrd"
+
+    def boom(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt  # as if the user pressed Ctrl-C mid-write
+
+    monkeypatch.setattr(recordings, "_log_rewards", boom)
+    with pytest.raises(KeyboardInterrupt):
+        recordings.write_evaluation_recording(result, path, {})
+    assert not path.exists()
+    assert list(tmp_path.iterdir()) == []  # the temporary file is gone too
+
+
+def test_interrupted_rewrite_keeps_the_previous_recording(
+    result: EvaluationResult, recording: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "x.rrd"
+    path.write_bytes(recording.read_bytes())
+    before = path.read_bytes()
+    monkeypatch.setattr(recordings, "_log_hand", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("disk full")))
+    with pytest.raises(RuntimeError):
+        recordings.write_evaluation_recording(result, path, {})
+    assert path.read_bytes() == before
+    assert recordings.has_blueprint(path)
+
+
+def test_trial_recording_path(tmp_path: Path) -> None:
+    assert recordings.trial_recording_path(tmp_path, "kp=0.2 kd/0.8") == tmp_path / "recordings" / "kp=0.2_kd_0.8.rrd"
+
+
+# ---- extraction recordings ------------------------------------------------------------------
+
+
+def _synthetic_extraction(frames: int = 12, height: int = 48, width: int = 64) -> dict:
+    rng = np.random.default_rng(0)
+    video = rng.integers(0, 255, size=(frames, height, width, 3), dtype=np.uint8)
+    lm2d = rng.uniform(0.1, 0.9, size=(frames, 21, 2))
+    lm2d[3] = np.nan  # no detection in frame 3
+    world = rng.normal(0.0, 0.03, size=(frames, 21, 3))
+    world[3] = np.nan
+    raw = rng.uniform(0.0, 2.0, size=(frames, 15))
+    smooth = np.clip(raw * 0.9, 0, 2)
+    return {"frames": video, "landmarks_2d": lm2d, "world_landmarks": world, "raw_angles": raw,
+            "smoothed_angles": smooth, "fps": 30.0}
+
+
+def test_extraction_recording(tmp_path: Path) -> None:
+    data = _synthetic_extraction()
+    path = tmp_path / "extract.rrd"
+    # A generator of frames, as a video reader would yield them.
+    frames = (f for f in data.pop("frames"))
+    recordings.write_extraction_recording(path, frames=frames, metadata={"video_path": "clip.mp4"}, **data)
+    entities = recordings.recording_entities(path)
+    for name in ("/video/frame", "/video/landmarks", "/video/skeleton", "/world/landmarks", "/world/skeleton", "/metadata"):
+        assert name in entities, name
+    assert recordings.has_blueprint(path)
+    series = recordings.read_scalar_series(path, timeline=recordings.FRAME_TIMELINE)
+    for j, joint in enumerate(JOINT_NAMES):
+        finger, kind = joint.rsplit("_", 1)
+        np.testing.assert_array_equal(series[f"/angles/{finger}/{kind}/raw"][1], data["raw_angles"][:, j])
+        np.testing.assert_array_equal(series[f"/angles/{finger}/{kind}/smoothed"][1], data["smoothed_angles"][:, j])
+    assert recordings.read_metadata(path)["video_path"] == "clip.mp4"
+    _check_landmark_rows(path, data["landmarks_2d"], width=64, height=48)
+
+
+def _check_landmark_rows(path: Path, lm2d: np.ndarray, width: int, height: int) -> None:
+    from rerun.chunk import RrdReader
+
+    for chunk in RrdReader(str(path)).stream():
+        if chunk.entity_path == "/video/landmarks" and not chunk.is_static:
+            batch = chunk.to_record_batch()
+            rows = batch.column(batch.schema.names.index("Points2D:positions")).to_pylist()
+            break
+    else:
+        pytest.fail("no landmarks")
+    assert len(rows) == len(lm2d)
+    assert rows[3] == []  # no detection: an empty row, so nothing is drawn in that frame
+    np.testing.assert_allclose(np.array(rows[0]), lm2d[0] * [width, height], rtol=1e-6)  # normalised -> pixels
+
+
+def test_extraction_recording_checks_shapes(tmp_path: Path) -> None:
+    data = _synthetic_extraction()
+    data["smoothed_angles"] = data["smoothed_angles"][:-1]
+    with pytest.raises(SiLaError, match="smoothed_angles"):
+        recordings.write_extraction_recording(tmp_path / "x.rrd", metadata={}, **data)
+    data = _synthetic_extraction()
+    data["frames"] = data["frames"][:-2]
+    with pytest.raises(SiLaError, match="frames"):
+        recordings.write_extraction_recording(tmp_path / "x.rrd", metadata={}, **data)
+    assert not (tmp_path / "x.rrd").exists()
+
+
+# ---- view -----------------------------------------------------------------------------------
+
+
+def test_view_without_display_prints_the_command(
+    recording: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    import subprocess
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    monkeypatch.setattr(subprocess, "run", lambda *a, **k: pytest.fail("tried to start a viewer"))
+    sweep = tmp_path / "sweep"
+    recs = recordings.recordings_dir(sweep)
+    recs.mkdir(parents=True)
+    for name in ("b.rrd", "a.rrd"):
+        (recs / name).write_bytes(recording.read_bytes())
+    assert main(["view", str(sweep)]) == 0
+    out = capsys.readouterr().out
+    assert "no display" in out
+    assert f"rerun {recs / 'a.rrd'} {recs / 'b.rrd'}" in out
+
+
+def test_view_viewer_that_cannot_start(recording: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    import subprocess
+
+    monkeypatch.setenv("DISPLAY", ":99")
+
+    def cannot_start(*args: object, **kwargs: object) -> None:
+        raise FileNotFoundError(2, "No such file or directory")
+
+    monkeypatch.setattr(subprocess, "run", cannot_start)
+    assert main(["view", str(recording)]) == 0
+    assert f"rerun {recording}" in capsys.readouterr().out
+
+
+def test_view_bad_path(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["view", str(tmp_path / "missing.rrd")]) == 2
+    assert main(["view", str(tmp_path)]) == 2  # a folder with no recordings
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("error" in line for line in err)
