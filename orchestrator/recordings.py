@@ -145,9 +145,9 @@ def find_recordings(path: str | Path) -> list[Path]:
 def _atomic_recording(path: Path, name: str, blueprint: rrb.Blueprint) -> Iterator[rr.RecordingStream]:
     """A recording stream saved to a temporary file that replaces `path` only on success."""
     check_recording_path(path)
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
-    os.close(fd)
-    tmp = Path(tmp_name)
+    # A unique hidden name in the same folder (so the rename is atomic); Rerun creates the file,
+    # with the usual permissions (mkstemp's would be 0600).
+    tmp = path.parent / f".{path.name}.{uuid.uuid4().hex[:12]}.partial"
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4(), send_properties=True)
     try:
         rec.save(tmp, default_blueprint=blueprint)

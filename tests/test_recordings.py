@@ -150,12 +150,24 @@ def test_evaluate_record_checks_the_path_before_the_episode(
     assert len(err) == 1 and "recording path" in err[0]
 
 
+def test_train_record_checks_the_path_before_training(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    from orchestrator.commands import train
+
+    monkeypatch.setattr(train, "train", lambda *a, **k: pytest.fail("training ran before the recording path was checked"))
+    code = main(["train", "m.parquet", "--out", str(tmp_path / "out"), "--record", str(tmp_path / "x.txt")])
+    assert code == 2
+    assert "ending in .rrd" in capsys.readouterr().err
+
+
 def test_evaluate_record_writes_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     motion = tmp_path / "m.parquet"
     random_motion(1).save(motion)
     out = tmp_path / "out.rrd"
     assert main(["evaluate", str(motion), "--steps", "20", "--json", "--record", str(out)]) == 0
     assert out.is_file()
+    assert out.stat().st_mode & 0o044, "a recording should be readable by others, as any output file"
     meta = recordings.read_metadata(out)
     assert meta["gains"]["kp"] == pytest.approx(0.22)
     assert meta["steps"] == 20

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from sila_core.errors import ConfigError
-from sila_core.motion import load_motion
+from sila_core.motion import ReferenceMotion, load_motion
 from sila_core.training import TrainConfig, train
 from sila_core.training_presets import ALGOS, PRESETS
 
@@ -29,6 +29,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="override an SB3 parameter, e.g. --set learning_rate=1e-4 (repeatable)")
     p.add_argument("--out", required=True, type=Path, help="output folder (created)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--record", metavar="FILE.rrd", default=None,
+                   help="after training, evaluate the final policy once more and write a Rerun recording of it")
 
 
 def _overrides(args: argparse.Namespace) -> dict:
@@ -59,6 +61,12 @@ def _overrides(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    record = None
+    if getattr(args, "record", None):
+        # Imported only here: rerun takes about a second to import. A bad path fails before training.
+        from orchestrator.recordings import check_recording_path
+
+        record = check_recording_path(args.record)
     config = TrainConfig.from_preset(args.algo, args.preset, **_overrides(args))
     motion = load_motion(args.motion)
     result = train(config, motion, args.out, progress=not args.no_progress)
@@ -66,4 +74,18 @@ def run(args: argparse.Namespace) -> int:
         f"{config.algo} ({config.preset}) on {motion.name}: {result.final_reward:.1f} / {config.eval_steps} "
         f"after {result.steps} steps in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {args.out}"
     )
+    if record is not None and result.model_path is not None:
+        _record_final_policy(config, motion, result.model_path, record)
     return 0
+
+
+def _record_final_policy(config: TrainConfig, motion: ReferenceMotion, model_path: Path, record: Path) -> None:
+    """Score the saved final policy with the evaluation protocol and record that episode."""
+    from orchestrator.recordings import evaluation_metadata, write_evaluation_recording
+    from sila_core.training import evaluate_policy
+
+    evaluation = evaluate_policy(model_path, motion, config.eval_steps)
+    hyper = {k: v for k, v in config.to_dict().items() if k != "env"}
+    meta = evaluation_metadata(evaluation, algorithm=config.algo, seed=config.seed, env_config=config.env,
+                               hyperparameters=hyper, policy=str(model_path))
+    print(f"recording: {write_evaluation_recording(evaluation, record, meta)}")
