@@ -1,0 +1,261 @@
+"""The sweep driver: issue trials from the sources to Ray, record each result, resume, stop cleanly.
+
+Reliability, in order of what can go wrong:
+- a trial raises, returns NaN, or its worker dies: its row is written with status failed and the
+  error, Optuna is told FAIL, and the sweep goes on;
+- the driver is SIGKILLed: finished trials are in trials.parquet (rewritten atomically after each
+  one); running ones are not, so the next run of the same command re-issues exactly those
+  (Optuna trials left RUNNING are failed and re-enqueued with the same id and parameters);
+- Ctrl-C (or SIGTERM): running trials are cancelled and re-enqueued, finished rows stay, and
+  `SweepInterrupted` tells the command to exit non-zero.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from orchestrator import ray_backend
+from orchestrator.progress import StudyProgress, SweepProgress
+from orchestrator.provenance import git_commit, prepare_folder
+from orchestrator.results import TRIALS_SCHEMA, ResultStore, TrialRecord, utc_now
+from orchestrator.sources import Source, build_sources
+from orchestrator.spec import SweepSpec
+from orchestrator.trials import RETARGETING, TrialContext, TrialRequest, record_best, run_trial, validate_training
+
+STUDY_DB = "study.db"
+
+
+class SweepInterrupted(Exception):
+    def __init__(self, cancelled: int, finished: int, folder: Path) -> None:
+        super().__init__(
+            f"interrupted: cancelled {cancelled} running trial(s); {finished} finished trial(s) kept in {folder}; "
+            "run the same command again to resume"
+        )
+
+
+@dataclass(frozen=True)
+class SweepOptions:
+    out_root: Path = Path("artifacts")
+    address: str | None = None  # None: embedded local Ray
+    recordings: str | None = None  # none | best | all; None: the spec's
+    quiet: bool = False
+    max_concurrent: int | None = None  # overrides the spec (benchmarks)
+    poll_s: float = 0.2
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    folder: Path
+    total: int
+    recorded: int
+    complete: int
+    failed: int
+    pruned: int
+    ran_now: int  # trials finished by this invocation
+    wall_seconds: float
+    concurrency: int
+    resumed: bool
+    best: dict[str, tuple[str, float]] = field(default_factory=dict)  # study -> (trial id, objective)
+    warnings: tuple[str, ...] = ()
+
+    def line(self) -> str:
+        best = "; ".join(f"{s}: {t} {v:.5g}" for s, (t, v) in self.best.items())
+        return (
+            f"sweep {self.folder.name}: {self.recorded}/{self.total} trials recorded ({self.complete} complete, "
+            f"{self.failed} failed, {self.pruned} pruned), {self.ran_now} run now in {self.wall_seconds:.1f} s "
+            f"with {self.concurrency} in flight{'; resumed' if self.resumed else ''}. best: {best or '--'}"
+        )
+
+
+def _param_columns(request: TrialRequest) -> dict[str, Any]:
+    names = set(TRIALS_SCHEMA.names)
+    cols = {k: v for k, v in request.params.items() if k in names}
+    if cols.get("algo") == RETARGETING:
+        cols.pop("seed", None)
+    return cols
+
+
+def _best_rows(spec: SweepSpec, rows: list[dict[str, Any]], direction: dict[str, str]) -> list[dict[str, Any]]:
+    """The trials whose evaluation --recordings best keeps: per PD sub-sweep, per search, per grid cell."""
+    groups: dict[Any, list[dict[str, Any]]] = {}
+    for r in rows:
+        if r["status"] != "complete" or r["objective"] is None:
+            continue
+        key = (r["letter"], r["algo"]) if spec.kind == "grid" else r["study"]
+        groups.setdefault(key, []).append(r)
+    out = []
+    for key, group in groups.items():
+        study = group[0]["study"]
+        pick = min if direction.get(study) == "minimize" else max
+        out.append(pick(group, key=lambda r: r["objective"]))
+    return out
+
+
+class _Scheduler:
+    def __init__(self, spec: SweepSpec, sources: list[Source], store: ResultStore, ctx: TrialContext,
+                 concurrency: int, progress: SweepProgress, commit: str | None, poll_s: float) -> None:
+        self.spec, self.sources, self.store, self.ctx = spec, sources, store, ctx
+        self.concurrency, self.progress, self.commit, self.poll_s = concurrency, progress, commit, poll_s
+        self.in_flight: dict[Any, tuple[Source, TrialRequest]] = {}
+        self.by_trial: dict[str, tuple[Source, TrialRequest]] = {}
+        self.ran = 0
+
+    def _fill(self) -> None:
+        while len(self.in_flight) < self.concurrency:
+            for src in self.sources:
+                req = src.issue()
+                if req is not None:
+                    break
+            else:
+                return
+            handle = ray_backend.submit(run_trial, (self.spec, req, self.ctx), self.spec.execution.num_cpus_per_trial)
+            self.in_flight[handle] = (src, req)
+            self.by_trial[req.trial_id] = (src, req)
+
+    def _finish(self, handle: Any, submitted: dict[Any, Any]) -> None:
+        src, req = self.in_flight.pop(handle)
+        self.by_trial.pop(req.trial_id, None)
+        started = submitted.pop(handle)
+        res = ray_backend.outcome(handle)
+        values: dict[str, Any] = {**_param_columns(req), "optuna_number": req.optuna_number, "git_commit": self.commit}
+        objective: float | None = None
+        curve: list[dict[str, Any]] = []
+        ended = utc_now()
+        if res.error is not None:
+            status, values["error"] = "failed", res.error
+        else:
+            out = res.value
+            values.update(out.values)
+            values["host"] = out.host
+            started, ended = out.started_at or started, out.ended_at or ended
+            curve = [{"sweep": self.spec.name, **row} for row in out.curve]
+            if not (isinstance(out.objective, (int, float)) and math.isfinite(out.objective)):
+                status, values["error"] = "failed", f"objective is {out.objective!r}, not a finite number"
+            else:
+                objective = float(out.objective)
+                status = "pruned" if out.pruned else "complete"
+        values["objective"] = objective
+        record = TrialRecord(self.spec.name, self.spec.kind, req.study, req.trial_id, status, started, ended, values)
+        self.store.add(record, curve)  # Parquet first: it is the record resume trusts
+        src.finish(req, status, objective)
+        self.progress.record(req.study, status, objective, req.trial_id)
+        self.ran += 1
+
+    def _pruning(self) -> None:
+        mailbox = self.ctx.mailbox
+        if mailbox is None:
+            return
+        for trial_id, step, value in mailbox.drain():
+            entry = self.by_trial.get(trial_id)
+            prune = entry is not None and entry[0].should_prune(entry[1], step, value)
+            mailbox.decide(trial_id, step, prune)
+
+    def run(self) -> None:
+        submitted: dict[Any, Any] = {}
+        try:
+            while True:
+                self._fill()
+                for h in self.in_flight:
+                    submitted.setdefault(h, utc_now())
+                if not self.in_flight:
+                    self.progress.set_running({})
+                    return
+                running: dict[str, int] = {}
+                for _, req in self.in_flight.values():
+                    running[req.study] = running.get(req.study, 0) + 1
+                self.progress.set_running(running)
+                for handle in ray_backend.wait(list(self.in_flight), self.poll_s):
+                    self._finish(handle, submitted)
+                self._pruning()
+        except KeyboardInterrupt:
+            cancelled = len(self.in_flight)
+            for handle, (src, req) in list(self.in_flight.items()):
+                ray_backend.cancel(handle)
+                src.interrupt(req)
+            self.in_flight.clear()
+            raise SweepInterrupted(cancelled, len(self.store.trials), self.store.folder) from None
+
+
+def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSummary:
+    opts = options or SweepOptions()
+    t0 = time.monotonic()
+    validate_training(spec)  # fail on a bad TrainConfig before Ray starts
+    folder = Path(opts.out_root) / spec.name
+    recordings = opts.recordings or spec.recordings
+    commit = git_commit()
+    resumed = prepare_folder(spec, folder, {"address": opts.address or "local", "recordings": recordings})
+    store = ResultStore(folder)
+    cluster = ray_backend.connect(opts.address)
+    mailbox = None
+    warnings: list[str] = []
+    try:
+        sources = build_sources(spec, store, folder / STUDY_DB)
+        per_trial = spec.execution.num_cpus_per_trial
+        concurrency = opts.max_concurrent or spec.execution.max_concurrent or max(1, int(cluster.cpus // per_trial))
+        hp = spec.hyperparameter
+        if hp is not None and hp.pruner.kind != "none":
+            mailbox = ray_backend.Mailbox()
+        ctx = TrialContext(str(folder.resolve()), recordings, sources[0].name, mailbox)
+        studies = {s.name: StudyProgress(s.name, s.total, s.direction) for s in sources}
+        for r in store.trials:  # rows from earlier runs count as done
+            if r["study"] in studies:
+                studies[r["study"]].record(r["status"], r["objective"], r["trial_id"])
+        progress = SweepProgress(spec.name, studies, quiet=opts.quiet)
+        sched = _Scheduler(spec, sources, store, ctx, concurrency, progress, commit, opts.poll_s)
+        with progress:
+            sched.run()
+        if recordings == "best":
+            warnings += _record_best(spec, store, ctx, {s.name: s.direction for s in sources})
+    finally:
+        if mailbox is not None:
+            mailbox.close()
+        ray_backend.shutdown(cluster)
+    rows = store.trials
+    best = {}
+    for r in _best_rows(spec, rows, {s.name: s.direction for s in sources}) if spec.kind != "grid" else []:
+        best[r["study"]] = (r["trial_id"], r["objective"])
+    count = {s: sum(1 for r in rows if r["status"] == s) for s in ("complete", "failed", "pruned")}
+    return SweepSummary(
+        folder=folder,
+        total=sum(s.total for s in sources),
+        recorded=len(rows),
+        complete=count["complete"],
+        failed=count["failed"],
+        pruned=count["pruned"],
+        ran_now=sched.ran,
+        wall_seconds=time.monotonic() - t0,
+        concurrency=concurrency,
+        resumed=resumed,
+        best=best,
+        warnings=tuple(warnings),
+    )
+
+
+def _record_best(spec: SweepSpec, store: ResultStore, ctx: TrialContext, direction: dict[str, str]) -> list[str]:
+    """Write the recordings of the best trials (in parallel, on Ray); a failure here only warns."""
+    todo = [r for r in _best_rows(spec, store.trials, direction) if not r.get("recording_path")]
+    if not todo:
+        return []
+    try:
+        import orchestrator.recordings  # noqa: F401  (issue 5's module)
+    except ImportError:
+        return ["recordings skipped: orchestrator.recordings (issue 5) is not available yet"]
+    handles = {ray_backend.submit(record_best, (spec, r, ctx), spec.execution.num_cpus_per_trial): r for r in todo}
+    warnings = []
+    pending = list(handles)
+    while pending:
+        ready = ray_backend.wait(pending, 1.0)
+        for h in ready:
+            pending.remove(h)
+            row = handles[h]
+            res = ray_backend.outcome(h)
+            if res.error is not None:
+                warnings.append(f"recording of {row['trial_id']} failed: {res.error}")
+            else:
+                row["recording_path"] = res.value
+    store.flush()
+    return warnings

@@ -1,0 +1,286 @@
+"""What one trial does, inside a Ray worker: PD gains, one training search point, or one grid cell.
+
+`run_trial(spec, request, ctx)` returns a TrialOutcome or raises; the driver turns a raise, a
+NaN objective or a dead worker into a failed row. Nothing here talks to Optuna: intermediate
+values for pruning go through `ctx.mailbox` (orchestrator.ray_backend.Mailbox).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from sila_core.errors import ConfigError
+from sila_core.motion import ReferenceMotion, load_motion, random_motion, shipped_motion_path
+
+from orchestrator.results import TERM_COLUMNS, utc_now
+from orchestrator.spec import GridSpec, SweepSpec, TrainSpec
+
+RETARGETING = "retargeting"
+
+
+@dataclass(frozen=True)
+class TrialRequest:
+    study: str
+    trial_id: str
+    index: int  # position in its study; what testing.inject_failure.trial_index names
+    params: dict[str, Any]
+    optuna_number: int | None = None
+
+
+@dataclass(frozen=True)
+class TrialContext:
+    sweep_dir: str
+    recordings: str  # none | best | all
+    first_study: str
+    mailbox: Any = None  # ray_backend.Mailbox when the search prunes
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    objective: float
+    values: dict[str, Any]  # trials.parquet columns
+    curve: list[dict[str, Any]] = field(default_factory=list)  # curves.parquet rows
+    pruned: bool = False
+    started_at: datetime | None = None
+    ended_at: datetime | None = None
+    host: str = ""
+
+
+# ---- motions ---------------------------------------------------------------------------------
+def resolve_motion(ref: str, base_dir: str) -> ReferenceMotion:
+    """`shipped:A`, `random:SEED` or a path (relative to the spec's folder)."""
+    if ref.startswith("shipped:"):
+        return load_motion(shipped_motion_path(ref.split(":", 1)[1]))
+    if ref.startswith("random:"):
+        seed = ref.split(":", 1)[1]
+        if not seed.isdigit():
+            raise ConfigError(f"motion {ref!r}: expected random:SEED with an integer seed")
+        return random_motion(int(seed))
+    path = Path(ref)
+    return load_motion(path if path.is_absolute() else Path(base_dir) / path)
+
+
+def grid_motion_ref(grid: GridSpec, letter: str, base_dir: str) -> str:
+    if grid.motions == "shipped":
+        return f"shipped:{letter}"
+    folder = Path(grid.motions)
+    folder = folder if folder.is_absolute() else Path(base_dir) / folder
+    for suffix in (".parquet", ".txt", ".json"):
+        if (folder / f"{letter}{suffix}").exists():
+            return str(folder / f"{letter}{suffix}")
+    raise ConfigError(f"grid.motions: no {letter}.parquet, {letter}.txt or {letter}.json in {folder}")
+
+
+# ---- the trial -------------------------------------------------------------------------------
+def _inject(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> str | None:
+    inj = spec.testing.inject_failure
+    if inj is None or request.study != ctx.first_study or request.index != inj.trial_index:
+        return None
+    if inj.mode == "raise":
+        raise RuntimeError(f"injected failure (testing.inject_failure) in trial {request.trial_id}")
+    if inj.mode == "exit":
+        os._exit(17)  # the worker process dies without a Python exception
+    return "nan"
+
+
+def run_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+    from orchestrator.ray_backend import in_worker_setup
+
+    started = utc_now()
+    in_worker_setup(uses_torch=spec.kind != "pd_tuning")
+    if spec.testing.trial_delay_s:
+        time.sleep(spec.testing.trial_delay_s)
+    nan = _inject(spec, request, ctx) == "nan"
+    if spec.kind == "pd_tuning":
+        out = _pd_trial(spec, request, ctx)
+    elif request.params.get("algo") == RETARGETING:
+        out = _retargeting_trial(spec, request, ctx)
+    else:
+        out = _training_trial(spec, request, ctx)
+    objective = math.nan if nan else out.objective
+    return TrialOutcome(objective, out.values, out.curve, out.pruned, started, utc_now(), socket.gethostname())
+
+
+def recording_path(ctx: TrialContext, trial_id: str) -> Path:
+    return Path(ctx.sweep_dir) / "recordings" / f"{trial_id}.rrd"
+
+
+def write_recording(result: Any, path: Path, metadata: dict[str, Any]) -> Path:
+    """Issue 5's writer, imported lazily so sweeps run (without recordings) before it exists."""
+    from orchestrator.recordings import write_evaluation_recording
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_evaluation_recording(result, path, metadata)
+
+
+def _pd_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+    from sila_core.pd_tuning import control_error
+
+    pd = spec.pd_tuning
+    assert pd is not None
+    kp, kd = float(request.params["kp"]), float(request.params["kd"])
+    err, result = control_error(kp, kd, pd.motion_seed, pd.steps)
+    values: dict[str, Any] = {
+        "kp": kp,
+        "kd": kd,
+        "gain_bound": float(request.params["gain_bound"]),
+        "motion": f"random:{pd.motion_seed}",
+        "eps_pose": err.eps_pose,
+        "eps_vel": err.eps_vel,
+        "env_steps": err.steps,
+        **_terms(result.term_sums),
+    }
+    if ctx.recordings == "all":
+        meta = {"sweep": spec.name, "trial_id": request.trial_id, "kp": kp, "kd": kd}
+        values["recording_path"] = str(write_recording(result, recording_path(ctx, request.trial_id), meta))
+    return TrialOutcome(err.eps_control, values)
+
+
+def _terms(term_sums: dict[str, float]) -> dict[str, float]:
+    return {col: float(term_sums[col[len("term_") :]]) for col in TERM_COLUMNS if col[len("term_") :] in term_sums}
+
+
+def _retargeting_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+    from sila_core.evaluation import evaluate_retargeting
+
+    grid = spec.grid
+    assert grid is not None
+    letter = request.params["letter"]
+    ref = grid_motion_ref(grid, letter, spec.base_dir)
+    result = evaluate_retargeting(resolve_motion(ref, spec.base_dir), grid.eval_steps)
+    values = {"letter": letter, "algo": RETARGETING, "motion": ref, "env_steps": 0, **_terms(result.term_sums)}
+    if ctx.recordings == "all":
+        meta = {"sweep": spec.name, "trial_id": request.trial_id, "letter": letter, "controller": RETARGETING}
+        values["recording_path"] = str(write_recording(result, recording_path(ctx, request.trial_id), meta))
+    return TrialOutcome(result.total, values)
+
+
+def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+    from sila_core.training import TrainConfig, evaluate_policy, train
+
+    params = dict(request.params)
+    if spec.kind == "hyperparameter":
+        hp = spec.hyperparameter
+        assert hp is not None
+        algo, motion_ref, seeds, tspec = hp.algo, hp.motion, hp.seeds, hp.train
+        algo_params = {k: params[k] for k in hp.space}
+        letter = None
+    else:
+        grid = spec.grid
+        assert grid is not None
+        algo, letter, seeds = params["algo"], params["letter"], (int(params["seed"]),)
+        motion_ref = grid_motion_ref(grid, letter, spec.base_dir)
+        tspec = grid.train_for(algo)
+        algo_params = {}
+    motion = resolve_motion(motion_ref, spec.base_dir)
+    model_dir = Path(ctx.sweep_dir) / "models" / request.trial_id
+    rewards, curve_rows, terms, pruned, steps, model_path = [], [], {}, False, 0, None
+    for k, seed in enumerate(seeds):
+        config = TrainConfig.from_preset(algo, tspec.preset, **tspec.config_overrides(seed, algo_params))
+        out_dir = model_dir / f"seed{seed}" if len(seeds) > 1 else model_dir
+        # Prune on the first seed's curve only: later seeds have no comparable running value.
+        report = _pruning_callback(ctx, request.trial_id) if k == 0 else None
+        result = train(config, motion, out_dir, on_evaluation=report)
+        rewards.append(result.final_reward)
+        steps += result.steps
+        terms = result.final_term_sums if k == 0 else terms
+        model_path = model_path or result.model_path
+        for p in result.curve:
+            curve_rows.append(
+                {"trial_id": request.trial_id, "letter": letter, "algo": algo, "seed": seed, "env_steps": p.steps,
+                 "wall_seconds": p.wall_seconds, "reward": p.reward, **_terms(p.term_sums)}
+            )
+        if result.pruned:
+            pruned = True
+            break
+    mean = sum(rewards) / len(rewards)
+    std = math.sqrt(sum((r - mean) ** 2 for r in rewards) / len(rewards)) if len(rewards) > 1 else 0.0
+    values: dict[str, Any] = {
+        "algo": algo,
+        "letter": letter,
+        "seed": int(seeds[0]),
+        "seeds": [int(s) for s in seeds],
+        "motion": motion_ref,
+        "reward_std": std,
+        "env_steps": steps,
+        "model_path": str(model_path) if model_path else None,
+        **_terms(terms),
+        **{k: v for k, v in algo_params.items()},
+    }
+    if ctx.recordings == "all" and model_path is not None:
+        result_eval = evaluate_policy(model_path, motion)
+        meta = {"sweep": spec.name, "trial_id": request.trial_id, "algo": algo, "letter": letter or ""}
+        values["recording_path"] = str(write_recording(result_eval, recording_path(ctx, request.trial_id), meta))
+    return TrialOutcome(mean, values, curve_rows, pruned)
+
+
+def _pruning_callback(ctx: TrialContext, trial_id: str) -> Any:
+    if ctx.mailbox is None:
+        return None
+    mailbox = ctx.mailbox
+
+    def on_evaluation(point: Any) -> bool:
+        return mailbox.report(trial_id, int(point.steps), float(point.reward))
+
+    return on_evaluation
+
+
+def record_best(spec: SweepSpec, row: dict[str, Any], ctx: TrialContext) -> str:
+    """Re-create the evaluation of a finished trial and write its recording (for --recordings best)."""
+    from orchestrator.ray_backend import in_worker_setup
+
+    path = recording_path(ctx, row["trial_id"])
+    meta = {k: row[k] for k in ("trial_id", "study", "objective", "kp", "kd", "letter", "algo", "seed") if row.get(k) is not None}
+    meta["sweep"] = spec.name
+    if spec.kind == "pd_tuning":
+        from sila_core.pd_tuning import control_error
+
+        assert spec.pd_tuning is not None
+        _, result = control_error(row["kp"], row["kd"], spec.pd_tuning.motion_seed, spec.pd_tuning.steps)
+    elif row.get("algo") == RETARGETING:
+        from sila_core.evaluation import evaluate_retargeting
+
+        assert spec.grid is not None
+        result = evaluate_retargeting(resolve_motion(row["motion"], spec.base_dir), spec.grid.eval_steps)
+    else:
+        in_worker_setup(uses_torch=True)
+        from sila_core.training import evaluate_policy
+
+        result = evaluate_policy(row["model_path"], resolve_motion(row["motion"], spec.base_dir))
+    return str(write_recording(result, path, meta))
+
+
+def validate_training(spec: SweepSpec) -> None:
+    """Build every TrainConfig the sweep will use once, at load, so a bad key fails before Ray starts."""
+    if spec.kind == "pd_tuning":
+        return
+    from sila_core.training import TrainConfig
+
+    from orchestrator.optuna_backend import distribution
+
+    def check(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any]) -> None:
+        try:
+            TrainConfig.from_preset(algo, tspec.preset, **tspec.config_overrides(0, algo_params))
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+
+    if spec.kind == "hyperparameter":
+        hp = spec.hyperparameter
+        assert hp is not None
+        first = {}
+        for name, rng in hp.space.items():
+            dist = distribution(name, rng)
+            first[name] = dist.choices[0] if hasattr(dist, "choices") else dist.low  # type: ignore[attr-defined]
+        check("hyperparameter.train", hp.algo, hp.train, first)
+    else:
+        grid = spec.grid
+        assert grid is not None
+        for algo in grid.algos:
+            check(f"grid.train.{algo}", algo, grid.train_for(algo), {})
