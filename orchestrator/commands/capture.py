@@ -1,0 +1,33 @@
+"""`sila-orchestrate capture --camera 0 --seconds 5 --out clip.mp4`: record a webcam clip."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from sila_core.extraction.capture import CaptureConfig, record_clip
+
+NAME = "capture"
+HELP = "Record a clip from a webcam with OpenCV (for `extract`)."
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--camera", default="0", help="camera index (default 0), or a video file or stream URL")
+    p.add_argument("--seconds", type=float, default=5.0, help="clip length in seconds (default 5)")
+    p.add_argument("--out", required=True, type=Path, help="output video (.mp4 or .avi)")
+    p.add_argument("--fps", type=float, default=0.0, help="frame rate (default: the camera's own)")
+    p.add_argument("--width", type=int, default=0, help="frame width to ask the camera for")
+    p.add_argument("--height", type=int, default=0, help="frame height to ask the camera for")
+
+
+def run(args: argparse.Namespace) -> int:
+    device: int | str = int(args.camera) if str(args.camera).isdigit() else str(args.camera)
+    config = CaptureConfig(seconds=args.seconds, fps=args.fps, width=args.width, height=args.height)
+    print(
+        f"recording {config.seconds:g} s from {'camera ' if isinstance(device, int) else ''}{device} ...",
+        file=sys.stderr,
+    )
+    path, frames, fps = record_clip(device, args.out, config)
+    print(f"wrote {path}: {frames} frames at {fps:g} fps")
+    return 0

@@ -1,0 +1,169 @@
+"""`sila-orchestrate extract INPUT --out FILE.parquet`: a reference motion from video or images."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from sila_core.errors import ExtractionError, SiLaError
+from sila_core.extraction.pipeline import (
+    ExtractionConfig,
+    ExtractionResult,
+    check_output_path,
+    extract,
+    input_kind,
+    iter_video_frames,
+    read_image,
+)
+from sila_core.extraction.smoothing import OneEuroConfig, TrimConfig
+from sila_core.letters import StaticMotionTiming
+
+NAME = "extract"
+HELP = "Extract a reference motion (Parquet) from a video, an image or a folder of images with MediaPipe Hands."
+RECORDINGS_MODULE = "orchestrator.recordings"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    d, s, t = ExtractionConfig(), OneEuroConfig(), StaticMotionTiming()
+    p.add_argument("input", type=Path, help="a video file, an image, or a folder of images")
+    p.add_argument("--out", required=True, type=Path, help="output motion, FILE.parquet")
+    p.add_argument(
+        "--hand",
+        choices=("auto", "right", "left"),
+        default=d.hand,
+        help="which hand, by its shape in the footage (default auto: the one that moves most, or the larger)",
+    )
+    p.add_argument("--fps", type=float, default=d.fps, help=f"frame rate of the motion (default {d.fps:g})")
+    p.add_argument("--record", type=Path, default=None, help="also write a Rerun recording (FILE.rrd)")
+    p.add_argument("--trim", action="store_true", help="keep only the part where the hand moves")
+    p.add_argument(
+        "--min-detection-rate",
+        type=float,
+        default=d.min_detection_rate,
+        help=f"fail below this fraction of frames with the hand (default {d.min_detection_rate:g})",
+    )
+    p.add_argument(
+        "--max-gap",
+        type=float,
+        default=d.max_gap_s,
+        help=f"interpolate gaps in detection up to this many seconds (default {d.max_gap_s:g})",
+    )
+    p.add_argument(
+        "--min-cutoff",
+        type=float,
+        default=s.min_cutoff_hz,
+        help=f"One-Euro minimum cutoff, Hz (default {s.min_cutoff_hz:g})",
+    )
+    p.add_argument("--beta", type=float, default=s.beta, help=f"One-Euro speed coefficient (default {s.beta:g})")
+    p.add_argument(
+        "--hold", type=float, default=t.hold_s, help=f"images: seconds the handshape is held (default {t.hold_s:g})"
+    )
+    p.add_argument(
+        "--transition",
+        type=float,
+        default=t.transition_s,
+        help=f"images: seconds from open hand to the shape and back (default {t.transition_s:g})",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+class _ProgressPrinter:
+    """Progress on stderr: frames processed and the detection rate so far, a few times a run."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label, self.enabled = label, enabled
+        self.last = time.monotonic()
+
+    def __call__(self, done: int, total: int, with_hand: int) -> None:
+        now = time.monotonic()
+        final = total > 0 and done >= total
+        if not self.enabled or (now - self.last < 2.0 and not final):
+            return
+        self.last = now
+        of = f"/{total}" if total else ""
+        print(f"{self.label}: {done}{of} processed, hand detected in {with_hand / done:.1%} so far", file=sys.stderr)
+
+
+def _recording_writer() -> Any | None:
+    try:
+        module = importlib.import_module(RECORDINGS_MODULE)
+    except ImportError:
+        return None
+    return getattr(module, "write_extraction_recording", None)
+
+
+def _write_recording(path: Path, result: ExtractionResult, writer: Any) -> None:
+    if result.kind == "video":
+        frames: Any = iter_video_frames(result.source)
+        fps = result.source_fps
+    else:
+        frames = (read_image(p) for p in result.image_paths)
+        fps = 1.0  # one image per "frame" of the recording
+    writer(
+        path,
+        frames=frames,
+        landmarks_2d=result.image_landmarks[..., :2],
+        world_landmarks=result.world_landmarks,
+        raw_angles=result.raw_angles,
+        smoothed_angles=result.smoothed_angles,
+        fps=fps,
+        metadata={"video_path": str(result.source), "motion": result.motion.name, **result.motion.metadata},
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    src: Path = args.input
+    kind = input_kind(src)  # missing file / empty folder fail here, before anything else
+    out = check_output_path(args.out)
+    writer = None
+    if args.record is not None:
+        writer = _recording_writer()
+        if writer is None:
+            print(
+                f"warning: --record skipped: {RECORDINGS_MODULE}.write_extraction_recording is not available",
+                file=sys.stderr,
+            )
+        else:
+            check = getattr(importlib.import_module(RECORDINGS_MODULE), "check_recording_path", None)
+            if check is not None:
+                check(args.record)
+    timing = StaticMotionTiming(hold_s=args.hold, transition_s=args.transition, release_s=args.transition)
+    config = ExtractionConfig(
+        hand=args.hand,
+        fps=args.fps,
+        min_detection_rate=args.min_detection_rate,
+        max_gap_s=args.max_gap,
+        smoothing=OneEuroConfig(min_cutoff_hz=args.min_cutoff, beta=args.beta),
+        trim=TrimConfig() if args.trim else None,
+        static_timing=timing,
+    )
+    unit = "frames" if kind == "video" else "images"
+    started = time.monotonic()
+    result = extract(src, config, _ProgressPrinter(f"{src.name} {unit}", not args.quiet))
+    elapsed = time.monotonic() - started
+    if writer is not None:
+        try:
+            _write_recording(args.record, result, writer)
+        except SiLaError:
+            raise
+        except Exception as exc:  # a recording bug must not look like a traceback from extract
+            raise ExtractionError(f"{args.record}: recording failed ({type(exc).__name__}: {exc})") from None
+    try:
+        result.motion.save(out)
+    except SiLaError:
+        if args.record is not None and writer is not None:
+            Path(args.record).unlink(missing_ok=True)
+        raise
+    m = result.motion
+    print(
+        f"wrote {out}: {m.num_frames} frames at {m.fps:g} fps ({m.duration:.2f} s) from {result.frames_total} {unit}, "
+        f"hand {result.hand_reason}, detection rate {result.detection_rate:.1%}, "
+        f"{result.frames_total / max(elapsed, 1e-9):.1f} {unit}/s"
+    )
+    if writer is not None:
+        print(f"wrote {args.record}")
+    return 0

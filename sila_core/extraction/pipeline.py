@@ -1,0 +1,498 @@
+"""Video, image or image folder -> a SiLa reference motion, through MediaPipe Hands.
+
+Video: detect per frame (tracking mode) -> choose the hand -> world landmarks -> 15 angles ->
+fill short gaps -> keep the longest run -> One-Euro smoothing -> optional trim to the moving
+part -> resample to the requested fps.
+Images: detect per image (static mode) -> choose the hand -> angles -> median over the images ->
+a static handshape motion (open -> shape -> hold -> return, `StaticMotionTiming`).
+Every bad input raises ExtractionError with one line that names the file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from sila_core.errors import ConfigError, ExtractionError
+from sila_core.extraction.angles import NUM_LANDMARKS, angles_from_landmarks
+from sila_core.extraction.mediapipe_hands import DetectorConfig, HandDetection, HandDetector
+from sila_core.extraction.smoothing import (
+    OneEuroConfig,
+    TrimConfig,
+    fill_gaps,
+    longest_valid_run,
+    moving_span,
+    one_euro,
+    resample,
+)
+from sila_core.hand_model import NUM_JOINTS
+from sila_core.letters import StaticMotionTiming, static_shape_motion
+from sila_core.motion import ReferenceMotion
+
+IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff"})
+HANDS = ("auto", "right", "left")
+
+# progress(frames processed, frames total (0 if unknown), frames with the hand so far)
+Progress = Callable[[int, int, int], None]
+
+
+@dataclass(frozen=True)
+class ExtractionConfig:
+    """Everything the extraction does, in one validated place.
+
+    hand: "right"/"left" = a hand with that hand's shape as it appears in the footage (in a
+    mirrored selfie video the signer's left hand looks like a right hand); "auto" picks one.
+    min_detection_rate: below this fraction of frames (or images) with the hand -> an error.
+    max_gap_s: runs of missed frames up to this long are interpolated; longer ones split the
+    video, and the longest detected part is kept.
+    min_read_fraction: a video that decodes fewer than this fraction of the frames its header
+    announces is truncated or corrupt -> an error.
+    loop: the motion's loop flag ("wrap", the DeepMimic convention of the authors' files).
+    """
+
+    hand: str = "auto"
+    fps: float = 30.0
+    min_detection_rate: float = 0.5
+    max_gap_s: float = 0.25
+    smoothing: OneEuroConfig = field(default_factory=OneEuroConfig)
+    trim: TrimConfig | None = None
+    detector: DetectorConfig = field(default_factory=DetectorConfig)
+    static_timing: StaticMotionTiming = field(default_factory=StaticMotionTiming)
+    min_read_fraction: float = 0.9
+    loop: bool = True
+
+    def __post_init__(self) -> None:
+        if self.hand not in HANDS:
+            raise ConfigError(f"ExtractionConfig.hand = {self.hand!r}, expected one of {', '.join(HANDS)}")
+        if not (isinstance(self.fps, int | float) and math.isfinite(self.fps) and 0 < self.fps <= 1000):
+            raise ConfigError(f"ExtractionConfig.fps = {self.fps!r}, expected frames per second in (0, 1000]")
+        for name in ("min_detection_rate", "min_read_fraction"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and 0 <= v <= 1):
+                raise ConfigError(f"ExtractionConfig.{name} = {v!r}, expected a fraction in [0, 1]")
+        if not (isinstance(self.max_gap_s, int | float) and math.isfinite(self.max_gap_s) and self.max_gap_s >= 0):
+            raise ConfigError(f"ExtractionConfig.max_gap_s = {self.max_gap_s!r}, expected seconds >= 0")
+
+
+@dataclass(frozen=True)
+class ExtractionResult:
+    """The motion and the per-frame (or per-image) series it came from.
+
+    Series have one row per video frame or image: detected (T,) bool; image_landmarks (T, 21, 3)
+    normalised image coordinates; world_landmarks (T, 21, 3) metres; raw_angles (T, 15); NaN
+    where the chosen hand was not detected. smoothed_angles (T, 15) at the video's rate, NaN
+    outside the kept part (None for images).
+    """
+
+    motion: ReferenceMotion
+    kind: str  # "video" or "images"
+    source: Path
+    hand: str
+    hand_reason: str
+    detection_rate: float
+    detected: np.ndarray
+    image_landmarks: np.ndarray
+    world_landmarks: np.ndarray
+    raw_angles: np.ndarray
+    smoothed_angles: np.ndarray | None
+    source_fps: float
+    image_paths: tuple[Path, ...] = ()
+
+    @property
+    def frames_total(self) -> int:
+        return int(self.detected.shape[0])
+
+    @property
+    def frames_detected(self) -> int:
+        return int(self.detected.sum())
+
+
+# ---- inputs -------------------------------------------------------------------------------------
+def sha256_of(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _is_image_file(path: Path) -> bool:
+    return path.suffix.lower() in IMAGE_SUFFIXES
+
+
+def input_kind(path: Path) -> str:
+    """'video', 'image' or 'folder'; ExtractionError for a missing path or an empty folder."""
+    if not path.exists():
+        raise ExtractionError(f"{path}: no such file or folder, expected a video, an image or a folder of images")
+    if path.is_dir():
+        if not image_files(path):
+            raise ExtractionError(f"{path}: empty folder, expected images ({', '.join(sorted(IMAGE_SUFFIXES))})")
+        return "folder"
+    if _is_image_file(path) or cv2.haveImageReader(str(path)):
+        return "image"
+    return "video"
+
+
+def image_files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.iterdir() if p.is_file() and _is_image_file(p) and not p.name.startswith("."))
+
+
+def read_image(path: Path) -> np.ndarray:
+    """RGB uint8 image; ExtractionError if the file is not a readable image."""
+    try:
+        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    except cv2.error:
+        bgr = None
+    if bgr is None or bgr.size == 0:
+        raise ExtractionError(f"{path}: not a readable image (OpenCV cannot decode it)")
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def _open_video(path: Path) -> tuple[cv2.VideoCapture, float, int]:
+    cap = cv2.VideoCapture(str(path))
+    if not cap.isOpened():
+        cap.release()
+        raise ExtractionError(f"{path}: not a readable video or image (OpenCV cannot open it)")
+    fps = float(cap.get(cv2.CAP_PROP_FPS) or 0.0)
+    total = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+    if not (math.isfinite(fps) and 0 < fps <= 1000):
+        cap.release()
+        raise ExtractionError(f"{path}: video reports no usable frame rate ({fps}), expected a video file")
+    return cap, fps, max(total, 0)
+
+
+def iter_video_frames(path: Path) -> Iterator[np.ndarray]:
+    """RGB frames of a video, one at a time (for recordings: never all in memory)."""
+    cap, _, _ = _open_video(path)
+    try:
+        while True:
+            ok, bgr = cap.read()
+            if not ok:
+                return
+            yield cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    finally:
+        cap.release()
+
+
+def check_output_path(path: Path) -> Path:
+    """Fail early (before any work) unless a file can be written at `path`."""
+    if path.is_dir():
+        raise ExtractionError(f"{path}: is a folder, expected a file name for the motion (.parquet)")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise ExtractionError(f"{path}: cannot write, folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise ExtractionError(f"{path}: cannot write, {parent if not path.exists() else path} is not writable")
+    return path
+
+
+# ---- choosing the hand ---------------------------------------------------------------------------
+def _pick(dets: list[HandDetection], right: bool) -> HandDetection | None:
+    """The largest detection with the given geometry in one frame."""
+    same = [d for d in dets if d.right_geometry == right]
+    return max(same, key=lambda d: d.image_area) if same else None
+
+
+@dataclass(frozen=True)
+class _Track:
+    right: bool
+    detected: np.ndarray
+    image_landmarks: np.ndarray
+    world_landmarks: np.ndarray
+    raw_angles: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return "right" if self.right else "left"
+
+    @property
+    def rate(self) -> float:
+        return float(self.detected.mean()) if self.detected.size else 0.0
+
+    def movement(self) -> float:
+        """Mean joint-angle change per frame between consecutive detected frames."""
+        both = self.detected[1:] & self.detected[:-1]
+        if not both.any():
+            return 0.0
+        return float(np.abs(np.diff(self.raw_angles, axis=0))[both].mean())
+
+    def median_area(self, per_frame: list[list[HandDetection]]) -> float:
+        areas = [d.image_area for dets in per_frame if (d := _pick(dets, self.right)) is not None]
+        return float(np.median(areas)) if areas else 0.0
+
+
+def _track(per_frame: list[list[HandDetection]], right: bool) -> _Track:
+    n = len(per_frame)
+    image = np.full((n, NUM_LANDMARKS, 3), np.nan)
+    world = np.full((n, NUM_LANDMARKS, 3), np.nan)
+    detected = np.zeros(n, dtype=bool)
+    for i, dets in enumerate(per_frame):
+        d = _pick(dets, right)
+        if d is not None:
+            image[i], world[i], detected[i] = d.image_landmarks, d.world_landmarks, True
+    angles = np.full((n, NUM_JOINTS), np.nan)
+    if detected.any():
+        angles[detected] = angles_from_landmarks(world[detected], right=right)
+    return _Track(right, detected, image, world, angles)
+
+
+def _choose_track(per_frame: list[list[HandDetection]], hand: str, min_rate: float, video: bool) -> tuple[_Track, str]:
+    if hand != "auto":
+        t = _track(per_frame, hand == "right")
+        return t, f"{hand} (requested)"
+    tracks = [_track(per_frame, True), _track(per_frame, False)]
+    present = [t for t in tracks if t.detected.any()]
+    if len(present) <= 1:
+        t = present[0] if present else tracks[0]
+        return t, f"auto: {t.name} (the only hand detected)" if present else "auto: none detected"
+    enough = [t for t in present if t.rate >= min_rate] or present
+    if len(enough) == 1:
+        t = enough[0]
+        return t, f"auto: {t.name} (detected in {t.rate:.0%} of frames, the other hand in fewer)"
+    if video:
+        moves = {t.name: t.movement() for t in enough}
+        t = max(enough, key=lambda t: moves[t.name])
+        detail = ", ".join(f"{k} {v:.3f}" for k, v in moves.items())
+        return t, f"auto: {t.name} (moves most: mean angle change per frame {detail} rad)"
+    areas = {t.name: t.median_area(per_frame) for t in enough}
+    t = max(enough, key=lambda t: areas[t.name])
+    detail = ", ".join(f"{k} {v:.3f}" for k, v in areas.items())
+    return t, f"auto: {t.name} (larger: median image area {detail})"
+
+
+def _rate_error(label: Path, detected: int, total: int, what: str, min_rate: float, hand: str) -> ExtractionError:
+    which = "a hand" if hand == "auto" else f"a {hand} hand"
+    if detected == 0:
+        return ExtractionError(f"{label}: no hand detected ({which}) in any of {total} {what} (detection rate 0%)")
+    return ExtractionError(
+        f"{label}: {which} detected in {detected} of {total} {what}, detection rate {detected / total:.1%}, "
+        f"below the {min_rate:.0%} needed"
+    )
+
+
+# ---- video ---------------------------------------------------------------------------------------
+def _detect_video(
+    path: Path, config: ExtractionConfig, progress: Progress | None
+) -> tuple[list[list[HandDetection]], float]:
+    cap, fps, total = _open_video(path)
+    per_frame: list[list[HandDetection]] = []
+    with_hand = 0
+    try:
+        with HandDetector(static_image_mode=False, config=config.detector) as detector:
+            while True:
+                ok, bgr = cap.read()
+                if not ok:
+                    break
+                dets = detector.detect(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
+                if config.hand != "auto":
+                    dets = [d for d in dets if d.right_geometry == (config.hand == "right")]
+                per_frame.append(dets)
+                with_hand += bool(dets)
+                if progress is not None:
+                    progress(len(per_frame), total, with_hand)
+    finally:
+        cap.release()
+    if not per_frame:
+        raise ExtractionError(f"{path}: not a readable video (no frame could be decoded)")
+    if total > 0 and len(per_frame) < config.min_read_fraction * total:
+        raise ExtractionError(
+            f"{path}: truncated or corrupt video: decoded {len(per_frame)} of the {total} frames its header announces"
+        )
+    return per_frame, fps
+
+
+def extract_video(
+    path: Path, config: ExtractionConfig = ExtractionConfig(), progress: Progress | None = None
+) -> ExtractionResult:
+    path = Path(path)
+    per_frame, fps = _detect_video(path, config, progress)
+    return motion_from_detections(path, per_frame, fps, config)
+
+
+def motion_from_detections(
+    path: Path, per_frame: list[list[HandDetection]], fps: float, config: ExtractionConfig
+) -> ExtractionResult:
+    """The video pipeline after detection (split out so detections can be reused)."""
+    track, reason = _choose_track(per_frame, config.hand, config.min_detection_rate, video=True)
+    n = len(per_frame)
+    detected = int(track.detected.sum())
+    if n == 0 or detected / n < config.min_detection_rate or detected < 2:
+        raise _rate_error(path, detected, n, "frames", config.min_detection_rate, config.hand)
+    filled, valid = fill_gaps(track.raw_angles, track.detected, int(round(config.max_gap_s * fps)))
+    start, stop = longest_valid_run(valid)
+    if stop - start < 2:
+        raise ExtractionError(f"{path}: no two consecutive frames with the hand, expected a continuous detection")
+    smoothed_run = np.clip(one_euro(filled[start:stop], fps, config.smoothing), 0.0, 2.0)
+    smoothed = np.full_like(track.raw_angles, np.nan)
+    smoothed[start:stop] = smoothed_run
+    kept = (start, stop)
+    if config.trim is not None:
+        a, b = moving_span(smoothed_run, fps, config.trim)
+        kept = (start + a, start + b)
+    series = smoothed[kept[0] : kept[1]]
+    if series.shape[0] < 2:
+        raise ExtractionError(f"{path}: the moving part is shorter than 2 frames, expected a motion")
+    angles = np.clip(resample(series, fps, config.fps), 0.0, 2.0)
+    gaps_filled = int(valid[start:stop].sum() - track.detected[start:stop].sum())
+    metadata = {
+        "kind": "video",
+        "source_file": str(path.resolve()),
+        "source_sha256": sha256_of(path),
+        "detection_rate": f"{detected / n:.4f}",
+        "frames_total": str(n),
+        "frames_detected": str(detected),
+        "frames_interpolated": str(gaps_filled),
+        "kept_frames": f"{kept[0]}-{kept[1] - 1}",
+        "video_fps": f"{fps:g}",
+        "hand": track.name,
+        "hand_choice": reason,
+        "smoothing": config.smoothing.describe(),
+        "trim": "none"
+        if config.trim is None
+        else f"speed > {config.trim.speed_fraction:g} x p95, margin {config.trim.margin_s:g}s",
+        "extractor": f"mediapipe hands 0.10.14, model_complexity {config.detector.model_complexity}, world landmarks",
+    }
+    motion = ReferenceMotion(path.stem, angles, 1.0 / config.fps, config.loop, str(path), metadata)
+    return ExtractionResult(
+        motion=motion,
+        kind="video",
+        source=path,
+        hand=track.name,
+        hand_reason=reason,
+        detection_rate=detected / n,
+        detected=track.detected,
+        image_landmarks=track.image_landmarks,
+        world_landmarks=track.world_landmarks,
+        raw_angles=track.raw_angles,
+        smoothed_angles=smoothed,
+        source_fps=fps,
+    )
+
+
+# ---- images --------------------------------------------------------------------------------------
+def detect_images(
+    paths: list[Path], config: ExtractionConfig, progress: Progress | None = None
+) -> list[list[HandDetection]]:
+    """Detections per image (static mode); reads every image first so a bad one fails fast."""
+    images = [read_image(p) for p in paths]
+    out: list[list[HandDetection]] = []
+    with_hand = 0
+    with HandDetector(static_image_mode=True, config=config.detector) as detector:
+        for rgb in images:
+            dets = detector.detect(rgb)
+            if config.hand != "auto":
+                dets = [d for d in dets if d.right_geometry == (config.hand == "right")]
+            out.append(dets)
+            with_hand += bool(dets)
+            if progress is not None:
+                progress(len(out), len(images), with_hand)
+    return out
+
+
+def image_angles(dets: list[HandDetection], hand: str) -> tuple[np.ndarray | None, str | None]:
+    """Angles of the chosen hand in one image (auto: the larger) and which hand it was."""
+    if hand != "auto":
+        d = _pick(dets, hand == "right")
+    else:
+        d = max(dets, key=lambda d: d.image_area) if dets else None
+    if d is None:
+        return None, None
+    return angles_from_landmarks(d.world_landmarks, right=d.right_geometry), ("right" if d.right_geometry else "left")
+
+
+def extract_images(
+    path: Path, config: ExtractionConfig = ExtractionConfig(), progress: Progress | None = None
+) -> ExtractionResult:
+    """A static handshape from one image or a folder of images (the median over images)."""
+    path = Path(path)
+    paths = image_files(path) if path.is_dir() else [path]
+    if not paths:
+        raise ExtractionError(f"{path}: empty folder, expected images ({', '.join(sorted(IMAGE_SUFFIXES))})")
+    per_image = detect_images(paths, config, progress)
+    n = len(paths)
+    angles = np.full((n, NUM_JOINTS), np.nan)
+    image_lm = np.full((n, NUM_LANDMARKS, 3), np.nan)
+    world_lm = np.full((n, NUM_LANDMARKS, 3), np.nan)
+    hands: list[str] = []
+    for i, dets in enumerate(per_image):
+        a, h = image_angles(dets, config.hand)
+        if a is None:
+            continue
+        d = _pick(dets, h == "right")
+        assert d is not None
+        angles[i], image_lm[i], world_lm[i] = a, d.image_landmarks, d.world_landmarks
+        hands.append(h or "")
+    detected = ~np.isnan(angles[:, 0])
+    k = int(detected.sum())
+    label = path if path.is_dir() else paths[0]
+    what = "images" if path.is_dir() else "image"
+    if k == 0 or k / n < config.min_detection_rate:
+        raise _rate_error(label, k, n, what, config.min_detection_rate, config.hand)
+    shape = np.median(angles[detected], axis=0)
+    counts = {h: hands.count(h) for h in ("right", "left") if hands.count(h)}
+    hand = max(counts, key=lambda h: counts[h])
+    reason = (
+        f"{config.hand} (requested)"
+        if config.hand != "auto"
+        else "auto: the larger hand in each image (" + ", ".join(f"{h} in {c}" for h, c in counts.items()) + ")"
+    )
+    if path.is_dir():
+        digest = hashlib.sha256("".join(f"{p.name}\t{sha256_of(p)}\n" for p in paths).encode()).hexdigest()
+        sha_note = "sha256 of the lines 'name<TAB>sha256' of the sorted images"
+    else:
+        digest, sha_note = sha256_of(path), "sha256 of the file"
+    timing = config.static_timing
+    metadata = {
+        "kind": "images",
+        "source_file": str(path.resolve()),
+        "source_sha256": digest,
+        "source_sha256_of": sha_note,
+        "images_total": str(n),
+        "images_detected": str(k),
+        "detection_rate": f"{k / n:.4f}",
+        "hand": hand,
+        "hand_choice": reason,
+        "smoothing": "none (static handshape: median of the per-image angles)",
+        "shape_angles": " ".join(f"{v:.3f}" for v in shape),
+        "timing": (
+            f"open {timing.open_s}s, transition {timing.transition_s}s, hold {timing.hold_s}s, "
+            f"release {timing.release_s}s, rest {timing.rest_s}s"
+        ),
+        "extractor": f"mediapipe hands 0.10.14 (static images), model_complexity {config.detector.model_complexity}, world landmarks",
+    }
+    motion = static_shape_motion(shape, path.stem, timing, source=str(path), metadata=metadata)
+    if abs(motion.frame_duration - 1.0 / config.fps) > 1e-12:
+        motion = motion.resampled(config.fps)
+    return ExtractionResult(
+        motion=motion,
+        kind="images",
+        source=path,
+        hand=hand,
+        hand_reason=reason,
+        detection_rate=k / n,
+        detected=detected,
+        image_landmarks=image_lm,
+        world_landmarks=world_lm,
+        raw_angles=angles,
+        smoothed_angles=None,
+        source_fps=0.0,
+        image_paths=tuple(paths),
+    )
+
+
+def extract(
+    path: str | Path, config: ExtractionConfig = ExtractionConfig(), progress: Progress | None = None
+) -> ExtractionResult:
+    """Dispatch on the input: a video, an image, or a folder of images."""
+    path = Path(path)
+    kind = input_kind(path)
+    if kind == "video":
+        return extract_video(path, config, progress)
+    return extract_images(path, config, progress)
