@@ -18,10 +18,9 @@ from typing import Any
 
 import yaml
 
-from sila_core.errors import ConfigError
-
 from orchestrator.results import utc_now
 from orchestrator.spec import SweepSpec, dump_spec
+from sila_core.errors import ConfigError
 
 SPEC_FILE = "spec.yaml"
 PROVENANCE_FILE = "provenance.json"

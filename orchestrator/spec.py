@@ -22,9 +22,8 @@ from typing import Any, Literal
 
 import yaml
 
-from sila_core.errors import ConfigError
-
 from orchestrator.typed_config import build, to_plain
+from sila_core.errors import ConfigError
 
 Kind = Literal["pd_tuning", "hyperparameter", "grid"]
 Algo = Literal["ppo", "sac"]
@@ -183,9 +182,12 @@ class GridSpec:
     eval_steps: int = field(default=2000, metadata={"min": 1, "max": 100_000})
 
     def __post_init__(self) -> None:
-        for algo in self.train:
+        for algo, tspec in self.train.items():
             if algo not in ("ppo", "sac"):
                 raise ConfigError(f"train.{algo}: unknown algorithm, expected ppo or sac")
+            if "eval_steps" in tspec.overrides:
+                raise ConfigError(f"train.{algo}.overrides.eval_steps: set grid.eval_steps instead, so that "
+                                  "retargeting and policies are scored over the same steps")
         for i, letter in enumerate(self.letters):
             if not re.fullmatch(r"[A-Za-z0-9_-]+", letter):
                 raise ConfigError(f"letters[{i}]: {letter!r}, expected a letter or motion name")
@@ -214,11 +216,10 @@ class SweepSpec:
     def __post_init__(self) -> None:
         if not NAME_RE.match(self.name):
             raise ConfigError(f"name: {self.name!r}, expected letters, digits, '_', '-' or '.' (a folder name)")
+        if getattr(self, self.kind) is None:
+            raise ConfigError(f"{self.kind}: missing, expected a {self.kind} section for kind {self.kind}")
         for kind in KINDS:
-            present = getattr(self, kind) is not None
-            if kind == self.kind and not present:
-                raise ConfigError(f"{kind}: missing, expected a {kind} section for kind {kind}")
-            if kind != self.kind and present:
+            if kind != self.kind and getattr(self, kind) is not None:
                 raise ConfigError(f"{kind}: given, but kind is {self.kind}; expected only a {self.kind} section")
 
     @property

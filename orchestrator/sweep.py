@@ -24,7 +24,15 @@ from orchestrator.provenance import git_commit, prepare_folder
 from orchestrator.results import TRIALS_SCHEMA, ResultStore, TrialRecord, utc_now
 from orchestrator.sources import Source, build_sources
 from orchestrator.spec import SweepSpec
-from orchestrator.trials import RETARGETING, TrialContext, TrialRequest, record_best, run_trial, validate_training
+from orchestrator.trials import (
+    RETARGETING,
+    TrialContext,
+    TrialRequest,
+    record_best,
+    run_trial,
+    validate_motions,
+    validate_training,
+)
 
 STUDY_DB = "study.db"
 
@@ -88,7 +96,7 @@ def _best_rows(spec: SweepSpec, rows: list[dict[str, Any]], direction: dict[str,
         key = (r["letter"], r["algo"]) if spec.kind == "grid" else r["study"]
         groups.setdefault(key, []).append(r)
     out = []
-    for key, group in groups.items():
+    for group in groups.values():
         study = group[0]["study"]
         pick = min if direction.get(study) == "minimize" else max
         out.append(pick(group, key=lambda r: r["objective"]))
@@ -183,7 +191,8 @@ class _Scheduler:
 def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSummary:
     opts = options or SweepOptions()
     t0 = time.monotonic()
-    validate_training(spec)  # fail on a bad TrainConfig before Ray starts
+    validate_training(spec)  # fail on a bad TrainConfig or a missing motion before Ray starts
+    validate_motions(spec)
     folder = Path(opts.out_root) / spec.name
     recordings = opts.recordings or spec.recordings
     commit = git_commit()

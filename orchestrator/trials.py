@@ -16,11 +16,10 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from sila_core.errors import ConfigError
-from sila_core.motion import ReferenceMotion, load_motion, random_motion, shipped_motion_path
-
 from orchestrator.results import TERM_COLUMNS, utc_now
 from orchestrator.spec import GridSpec, SweepSpec, TrainSpec
+from sila_core.errors import ConfigError
+from sila_core.motion import ReferenceMotion, load_motion, random_motion, shipped_motion_path
 
 RETARGETING = "retargeting"
 
@@ -183,7 +182,10 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -
     model_dir = Path(ctx.sweep_dir) / "models" / request.trial_id
     rewards, curve_rows, terms, pruned, steps, model_path = [], [], {}, False, 0, None
     for k, seed in enumerate(seeds):
-        config = TrainConfig.from_preset(algo, tspec.preset, **tspec.config_overrides(seed, algo_params))
+        overrides = tspec.config_overrides(seed, algo_params)
+        if spec.grid is not None:
+            overrides["eval_steps"] = spec.grid.eval_steps  # the same protocol as the retargeting row
+        config = TrainConfig.from_preset(algo, tspec.preset, **overrides)
         out_dir = model_dir / f"seed{seed}" if len(seeds) > 1 else model_dir
         # Prune on the first seed's curve only: later seeds have no comparable running value.
         report = _pruning_callback(ctx, request.trial_id) if k == 0 else None
@@ -257,13 +259,21 @@ def record_best(spec: SweepSpec, row: dict[str, Any], ctx: TrialContext) -> str:
     return str(write_recording(result, path, meta))
 
 
+def validate_motions(spec: SweepSpec) -> None:
+    """Load every motion the sweep names once in the driver, so a missing file fails before Ray starts."""
+    if spec.hyperparameter is not None:
+        resolve_motion(spec.hyperparameter.motion, spec.base_dir)
+    if spec.grid is not None:
+        for letter in spec.grid.letters:
+            resolve_motion(grid_motion_ref(spec.grid, letter, spec.base_dir), spec.base_dir)
+
+
 def validate_training(spec: SweepSpec) -> None:
     """Build every TrainConfig the sweep will use once, at load, so a bad key fails before Ray starts."""
     if spec.kind == "pd_tuning":
         return
-    from sila_core.training import TrainConfig
-
     from orchestrator.optuna_backend import distribution
+    from sila_core.training import TrainConfig
 
     def check(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any]) -> None:
         try:

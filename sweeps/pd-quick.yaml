@@ -1,8 +1,9 @@
 # Quick PD tuning: the three sub-sweeps of sweeps/pd.yaml with 8 trials each and 500-step episodes.
-# About a minute on 2 cores.
+# About 40 s on 2 cores.
 name: pd-quick
 kind: pd_tuning
 seed: 0
+description: "PD gain tuning, quick: 3 sub-sweeps x 8 TPE trials, 500-step episodes."
 execution:
   num_cpus_per_trial: 1
 pd_tuning:

@@ -1,0 +1,270 @@
+"""`report`: Markdown and PNG figures next to a sweep's tables, in the paper's terms.
+
+- pd_tuning: each sub-sweep's best (kp, kd), the Pearson correlation (PCC) of each gain with the
+  error, and an error-vs-(kp, kd) scatter. PCC is given on eps_control itself (the paper's) and on
+  log10(eps_control), because the error spans orders of magnitude and a few huge values dominate
+  a plain PCC.
+- hyperparameter: best and worst trials with their parameters, each parameter's PCC with the reward,
+  learning curves.
+- grid: Table II (retargeting, PPO mean +- std, SAC mean +- std per letter) and learning curves
+  over seeds per letter and algorithm.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from orchestrator.results import CURVES_FILE, CURVES_SCHEMA, TRIALS_FILE, TRIALS_SCHEMA, read_table
+from orchestrator.spec import HP_PARAMS
+from sila_core.errors import ConfigError
+
+REPORT_FILE = "report.md"
+PAPER_PD = {"kp": 0.22, "kd": 0.87, "pcc_kp": 0.51, "pcc_kd": -0.49}  # Tavella et al., [0, 1] sweep
+
+
+def pearson(x: np.ndarray, y: np.ndarray) -> float:
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if len(x) < 3 or np.std(x) == 0 or np.std(y) == 0:
+        return math.nan
+    return float(np.corrcoef(x, y)[0, 1])
+
+
+def _fmt(v: Any, digits: int = 4) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "--"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def _md_table(header: list[str], rows: list[list[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def load_sweep(folder: Path) -> tuple[dict[str, Any], list[dict[str, Any]], list[dict[str, Any]]]:
+    folder = Path(folder)
+    if not (folder / TRIALS_FILE).exists():
+        raise ConfigError(f"{folder}: no {TRIALS_FILE}, expected a sweep folder (artifacts/<sweep>)")
+    spec = yaml.safe_load((folder / "spec.yaml").read_text()) if (folder / "spec.yaml").exists() else {}
+    trials = read_table(folder / TRIALS_FILE, TRIALS_SCHEMA).to_pylist()
+    curves = read_table(folder / CURVES_FILE, CURVES_SCHEMA).to_pylist()
+    return spec, trials, curves
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; no display on CI or a cluster head node
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _status_line(trials: list[dict[str, Any]]) -> str:
+    counts = {s: sum(1 for t in trials if t["status"] == s) for s in ("complete", "failed", "pruned")}
+    return f"{len(trials)} trials: {counts['complete']} complete, {counts['failed']} failed, {counts['pruned']} pruned."
+
+
+def _failures(trials: list[dict[str, Any]]) -> str:
+    failed = [t for t in trials if t["status"] == "failed"]
+    if not failed:
+        return ""
+    rows = [[t["trial_id"], (t["error"] or "")[:120]] for t in failed[:20]]
+    return "\n\n### Failed trials\n\n" + _md_table(["trial", "error"], rows)
+
+
+# ---- pd_tuning -------------------------------------------------------------------------------
+def pd_section(folder: Path, trials: list[dict[str, Any]]) -> str:
+    done = [t for t in trials if t["status"] == "complete" and t["objective"] is not None]
+    studies = sorted({t["study"] for t in trials}, key=lambda s: -max(t["gain_bound"] or 0 for t in trials if t["study"] == s))
+    rows, panels = [], []
+    for study in studies:
+        ts = [t for t in done if t["study"] == study]
+        if not ts:
+            rows.append([study, 0, None, None, None, None, None, None, None])
+            continue
+        kp = np.array([t["kp"] for t in ts])
+        kd = np.array([t["kd"] for t in ts])
+        err = np.array([t["objective"] for t in ts])
+        best = min(ts, key=lambda t: t["objective"])
+        log_err = np.log10(np.maximum(err, 1e-12))
+        rows.append([study, len(ts), best["kp"], best["kd"], best["objective"], pearson(kp, err), pearson(kd, err),
+                     pearson(kp, log_err), pearson(kd, log_err)])
+        panels.append((study, kp, kd, log_err, best))
+    text = [
+        "## PD controller tuning",
+        "",
+        "Objective: eps_control = eps_pose + eps_vel (means over the episode's steps; minimised), retargeting "
+        "under gains (kp, kd) on a seeded random motion. PCC: Pearson correlation of each gain with the error, "
+        "on eps_control and on log10(eps_control).",
+        "",
+        _md_table(["sub-sweep", "trials", "best kp", "best kd", "best eps_control", "PCC kp", "PCC kd",
+                   "PCC kp (log)", "PCC kd (log)"], rows),
+        "",
+        f"Paper ([0, 1] sweep): best kp {PAPER_PD['kp']}, kd {PAPER_PD['kd']}; PCC kp {PAPER_PD['pcc_kp']:+.2f}, "
+        f"kd {PAPER_PD['pcc_kd']:+.2f}.",
+    ]
+    if panels:
+        plt = _plt()
+        fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8), squeeze=False)
+        for ax, (study, kp, kd, log_err, best) in zip(axes[0], panels, strict=True):
+            sc = ax.scatter(kp, kd, c=log_err, cmap="viridis_r", s=18)
+            ax.scatter([best["kp"]], [best["kd"]], marker="*", s=160, c="red", label="best")
+            ax.set_title(study)
+            ax.set_xlabel("kp")
+            ax.set_ylabel("kd")
+            fig.colorbar(sc, ax=ax, label="log10 eps_control")
+            ax.legend(loc="upper right", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(folder / "pd_error_scatter.png", dpi=110)
+        plt.close(fig)
+        text += ["", "![error vs gains](pd_error_scatter.png)"]
+    return "\n".join(text)
+
+
+# ---- hyperparameter --------------------------------------------------------------------------
+def _curves_figure(path: Path, curves: list[dict[str, Any]], groups: dict[str, list[str]], title: str) -> None:
+    """One panel per group; each group's trials (or seeds) as mean +- std over evaluations."""
+    plt = _plt()
+    n = max(1, len(groups))
+    cols = min(3, n)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 3.2 * rows), squeeze=False)
+    for ax, (name, series) in zip(axes.ravel(), groups.items(), strict=False):
+        for label in series:
+            pts = sorted((c["env_steps"], c["reward"]) for c in curves if c["_group"] == label)
+            if not pts:
+                continue
+            steps = np.array(sorted({p[0] for p in pts}))
+            vals = [[r for s, r in pts if s == st] for st in steps]
+            mean = np.array([np.mean(v) for v in vals])
+            std = np.array([np.std(v) for v in vals])
+            ax.plot(steps, mean, label=label)
+            if any(len(v) > 1 for v in vals):
+                ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+        ax.set_title(name)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("reward")
+        if len(series) <= 8:
+            ax.legend(fontsize=7)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def hyperparameter_section(folder: Path, spec: dict[str, Any], trials: list[dict[str, Any]],
+                           curves: list[dict[str, Any]]) -> str:
+    space = list((spec.get("hyperparameter") or {}).get("space", {})) or [
+        p for p in HP_PARAMS if any(t[p] is not None for t in trials)
+    ]
+    done = sorted([t for t in trials if t["status"] == "complete" and t["objective"] is not None],
+                  key=lambda t: -t["objective"])
+    header = ["trial", "reward", "+- seeds", "status", *space]
+    text = ["## Hyperparameter search", "", "Objective: the final 2000-step cumulative reward (maximised), mean over "
+            "the trial's seeds.", ""]
+    if done:
+        k = min(5, len(done))
+        text += ["### Best trials", "", _md_table(header, [[t["trial_id"], t["objective"], t["reward_std"], t["status"],
+                                                            *[t[p] for p in space]] for t in done[:k]])]
+        text += ["", "### Worst trials", "", _md_table(header, [[t["trial_id"], t["objective"], t["reward_std"],
+                                                                 t["status"], *[t[p] for p in space]]
+                                                                for t in done[::-1][:k]])]
+        reward = np.array([t["objective"] for t in done])
+        pcc_rows = []
+        for p in space:
+            vals = np.array([t[p] if t[p] is not None else np.nan for t in done], dtype=float)
+            log_pcc = pearson(np.log10(vals), reward) if np.all(vals[np.isfinite(vals)] > 0) else math.nan
+            pcc_rows.append([p, pearson(vals, reward), log_pcc])
+        text += ["", "### Parameter correlation with the reward", "",
+                 _md_table(["parameter", "PCC", "PCC (log10 parameter)"], pcc_rows)]
+    if curves:
+        for c in curves:
+            c["_group"] = c["trial_id"]
+        ids = sorted({c["trial_id"] for c in curves})
+        _curves_figure(folder / "hp_curves.png", curves, {"all trials": ids}, "learning curves")
+        text += ["", "![learning curves](hp_curves.png)"]
+    return "\n".join(text)
+
+
+# ---- grid ------------------------------------------------------------------------------------
+def grid_section(folder: Path, trials: list[dict[str, Any]], curves: list[dict[str, Any]]) -> str:
+    done = [t for t in trials if t["status"] == "complete" and t["objective"] is not None]
+    letters = sorted({t["letter"] for t in trials if t["letter"]})
+    algos = [a for a in ("ppo", "sac") if any(t["algo"] == a for t in trials)]
+    rows = []
+    for letter in letters:
+        row: list[Any] = [letter]
+        rt = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == "retargeting"]
+        row.append(rt[0] if rt else None)
+        for algo in algos:
+            vals = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == algo]
+            row.append(f"{np.mean(vals):.1f} ± {np.std(vals):.1f} (n={len(vals)})" if vals else "--")
+        rows.append(row)
+    text = ["## Table II: 2000-step cumulative reward per letter", "",
+            _md_table(["letter", "retargeting", *[f"{a.upper()} mean ± std" for a in algos]], rows)]
+    if curves:
+        _grid_curves(folder / "grid_curves.png", curves, letters, algos)
+        text += ["", "![learning curves over seeds](grid_curves.png)"]
+    return "\n".join(text)
+
+
+def _grid_curves(path: Path, curves: list[dict[str, Any]], letters: list[str], algos: list[str]) -> None:
+    plt = _plt()
+    cols = min(3, len(letters))
+    rows = math.ceil(len(letters) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 3.2 * rows), squeeze=False)
+    for ax, letter in zip(axes.ravel(), letters, strict=False):
+        for algo in algos:
+            pts = [(c["env_steps"], c["reward"]) for c in curves if c["letter"] == letter and c["algo"] == algo]
+            if not pts:
+                continue
+            steps = np.array(sorted({p[0] for p in pts}))
+            vals = [[r for s, r in pts if s == st] for st in steps]
+            mean = np.array([np.mean(v) for v in vals])
+            std = np.array([np.std(v) for v in vals])
+            ax.plot(steps, mean, label=f"{algo} (mean over seeds)")
+            ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+        ax.set_title(f"letter {letter}")
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("2000-step reward")
+        ax.legend(fontsize=7)
+    for ax in axes.ravel()[len(letters):]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(folder: Path) -> Path:
+    folder = Path(folder)
+    spec, trials, curves = load_sweep(folder)
+    kind = spec.get("kind") or (trials[0]["kind"] if trials else "")
+    name = spec.get("name") or folder.name
+    parts = [f"# Sweep report: {name}", "", f"Kind: {kind}. {_status_line(trials)}"]
+    if spec.get("description"):
+        parts += ["", str(spec["description"])]
+    parts.append("")
+    if kind == "pd_tuning":
+        parts.append(pd_section(folder, trials))
+    elif kind == "hyperparameter":
+        parts.append(hyperparameter_section(folder, spec, trials, curves))
+    elif kind == "grid":
+        parts.append(grid_section(folder, trials, curves))
+    parts.append(_failures(trials))
+    out = folder / REPORT_FILE
+    out.write_text("\n".join(parts).rstrip() + "\n")
+    return out
+
+

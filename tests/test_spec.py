@@ -1,0 +1,110 @@
+"""Sweep specs: validation errors name the key path and what was expected; shipped specs load."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from sweep_helpers import REPO_ROOT, spec_of, tiny_hp, tiny_pd, write_spec
+
+from orchestrator.spec import dump_spec, load_spec, parse_spec
+from orchestrator.trials import validate_training
+from sila_core.errors import ConfigError
+
+SHIPPED = sorted((REPO_ROOT / "sweeps").glob("*.yaml"))
+
+
+def _err(doc) -> str:
+    with pytest.raises(ConfigError) as info:
+        spec_of(doc)
+    return str(info.value)
+
+
+def test_unknown_key_names_path_and_choices():
+    doc = tiny_pd()
+    doc["pd_tuning"]["trails_per_bound"] = 3
+    msg = _err(doc)
+    assert msg.startswith("pd_tuning.trails_per_bound: unknown key")
+    assert "trials_per_bound" in msg
+
+
+def test_wrong_type_names_expected_type():
+    doc = tiny_pd(trials_per_bound="3")
+    assert _err(doc) == "pd_tuning.trials_per_bound: '3', expected an integer"
+    doc = tiny_hp()
+    doc["hyperparameter"]["seeds"] = [0, "one"]
+    assert _err(doc) == "hyperparameter.seeds[1]: 'one', expected an integer"
+
+
+def test_out_of_range_and_cross_field_checks():
+    assert _err(tiny_pd(bounds=[10, -1])) == "pd_tuning.bounds[1]: -1.0, expected a value > 0"
+    assert "pd_tuning.steps: 0, expected a value >= 1" == _err(tiny_pd(steps=0))
+    doc = tiny_hp()
+    doc["hyperparameter"]["space"]["gamma"] = {"low": 0.99, "high": 0.9}
+    assert _err(doc).startswith("hyperparameter.space.gamma: low 0.99 >= high 0.9")
+    doc = tiny_hp()
+    doc["hyperparameter"]["space"]["momentum"] = {"choices": [0.9]}
+    assert _err(doc).startswith("hyperparameter.space.momentum: unknown parameter, expected one of learning_rate")
+    doc = tiny_hp()
+    doc["execution"]["max_concurrent"] = 0
+    assert _err(doc) == "execution.max_concurrent: 0, expected a value >= 1"
+
+
+def test_kind_sections_and_literals():
+    doc = tiny_pd()
+    doc["kind"] = "grid"
+    assert _err(doc) == "grid: missing, expected a grid section for kind grid"
+    doc = tiny_pd()
+    doc["recordings"] = "some"
+    assert _err(doc) == "recordings: 'some', expected one of 'none', 'best', 'all'"
+    doc = {"name": "g", "kind": "grid", "grid": {"algos": ["ppo", "dqn"]}}
+    assert _err(doc) == "grid.algos[1]: 'dqn', expected one of 'ppo', 'sac'"
+    assert _err({"kind": "pd_tuning", "pd_tuning": {}}) == "name: missing, expected a string"
+    assert _err({"name": "../x", "kind": "pd_tuning", "pd_tuning": {}}).startswith("name: '../x', expected letters")
+
+
+def test_strings_are_never_evaluated(tmp_path: Path):
+    doc = tiny_pd(steps="__import__('os').system('touch pwned')")
+    assert "expected an integer" in _err(doc)
+    path = tmp_path / "evil.yaml"
+    path.write_text("name: x\nkind: pd_tuning\npd_tuning: !!python/object/apply:os.system ['touch pwned']\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_spec(path)
+    assert not Path("pwned").exists()
+
+
+def test_yaml_file_errors_carry_the_file_name(tmp_path: Path):
+    doc = tiny_pd(trials_per_bound=0)
+    path = write_spec(tmp_path, doc)
+    with pytest.raises(ConfigError, match=r"pd-test.yaml: pd_tuning.trials_per_bound: 0, expected a value >= 1"):
+        load_spec(path)
+    with pytest.raises(ConfigError, match="no such spec file"):
+        load_spec(tmp_path / "missing.yaml")
+
+
+def test_bad_training_key_is_caught_before_ray_starts():
+    doc = tiny_hp()
+    doc["hyperparameter"]["train"]["overrides"] = {"learning_speed": 1}
+    with pytest.raises(ConfigError, match=r"^hyperparameter.train: unknown TrainConfig key\(s\) learning_speed"):
+        validate_training(spec_of(doc))
+
+
+def test_resolved_spec_round_trips():
+    spec = spec_of(tiny_hp())
+    import yaml
+
+    again = parse_spec(yaml.safe_load(dump_spec(spec)), spec.base_dir)
+    assert again == spec
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_shipped_specs_load_and_validate(path: Path):
+    spec = load_spec(path)
+    validate_training(spec)
+    assert spec.name == path.stem
+
+
+def test_shipped_specs_are_paired_with_quick_versions():
+    names = {p.stem for p in SHIPPED}
+    for base in ("pd", "ppo", "sac", "letters"):
+        assert base in names and f"{base}-quick" in names
