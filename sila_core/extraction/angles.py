@@ -160,3 +160,23 @@ def angles_from_landmarks(landmarks: np.ndarray, right: bool = True) -> np.ndarr
         out[..., 3 * f + 1] = _signed_angle(b1, b2, l_axis)
         out[..., 3 * f + 2] = _signed_angle(b2, b3, l_axis)
     return np.clip(out, JOINT_LOWER, JOINT_UPPER)
+
+
+# A finger counts as extended when its three joints together bend less than this. On the ASL
+# digit photos, extended fingers sum to about 0.1-1.0 rad and folded ones to 1.5-4 rad.
+FINGER_EXTENDED_MAX_RAD = 1.2
+# The thumb counts as extended when its MCP and IP (slots thumb_pip, thumb_dip) bend less than
+# this; its CMC slot is left out because an extended thumb may sit anywhere about the CMC.
+THUMB_EXTENDED_MAX_RAD = 0.5
+
+
+def extended_fingers(
+    angles: np.ndarray,
+    finger_max: float = FINGER_EXTENDED_MAX_RAD,
+    thumb_max: float = THUMB_EXTENDED_MAX_RAD,
+) -> np.ndarray:
+    """(..., 5) booleans, thumb..pinky: which fingers are extended in (..., 15) angles."""
+    a = np.asarray(angles, dtype=np.float64)
+    thumb = (a[..., 1] + a[..., 2]) < thumb_max
+    fingers = a[..., 3:].reshape(a.shape[:-1] + (4, 3)).sum(axis=-1) < finger_max
+    return np.concatenate([thumb[..., None], fingers], axis=-1)

@@ -156,6 +156,9 @@ def read_image(path: Path) -> np.ndarray:
 
 
 def _open_video(path: Path) -> tuple[cv2.VideoCapture, float, int]:
+    # FFmpeg's own decoder messages ("partial file", ...) would print beside our one-line
+    # error, which already says what is wrong; quiet them unless the user set a level.
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
         cap.release()
