@@ -17,6 +17,7 @@ import io
 import os
 import sys
 import threading
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 from types import ModuleType
@@ -153,7 +154,10 @@ class HandDetector:
         mp = import_mediapipe()
         self.config = config
         self._started = False
-        with _quiet_native_stderr():
+        # protobuf 6 flags mediapipe's use of FieldDescriptor.label() as deprecated while the
+        # graph is configured; that is mediapipe's business, not the user's.
+        with _quiet_native_stderr(), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r"label\(\) is deprecated", category=DeprecationWarning)
             self._hands = mp.solutions.hands.Hands(
                 static_image_mode=static_image_mode,
                 max_num_hands=config.max_num_hands,
@@ -167,10 +171,12 @@ class HandDetector:
             raise ValueError(f"expected an RGB uint8 image (H, W, 3), got {rgb.dtype} {rgb.shape}")
         if self._started:
             result = self._hands.process(rgb)
-        else:  # the first frame starts the TFLite interpreters, which log to fd 2
+        else:
+            # The TFLite interpreters start lazily and log to fd 2 when they do: the palm model
+            # on the first frame, the landmark model on the first frame with a palm in it.
             with _quiet_native_stderr():
                 result = self._hands.process(rgb)
-            self._started = True
+            self._started = bool(result.multi_hand_landmarks)
         if not result.multi_hand_landmarks:
             return []
         out = []
