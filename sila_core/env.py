@@ -21,11 +21,12 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
+from sila_core._step_kernel import StepKernel
 from sila_core.errors import ConfigError
 from sila_core.hand_model import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
 from sila_core.kinematics import FastHandKinematics
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
-from sila_core.reward import RewardConfig, RewardTerms, imitation_reward
+from sila_core.reward import _FIXED_ROOT_ERROR, TERMS, RewardConfig, RewardTerms
 from sila_core.sim import HandSim, HandState, SimConfig
 
 ENV_ID = "SiLa/HandImitation-v0"
@@ -106,6 +107,9 @@ class ImitationEnv(gym.Env):
         self.config = config or EnvConfig()
         self.sim = HandSim(self.config.sim)
         self.kinematics = FastHandKinematics()
+        reward = self.config.reward
+        self._kernel = StepKernel(self.kinematics, reward.scales, reward.weights, _FIXED_ROOT_ERROR, MAX_OBS_VELOCITY)
+        self._obs: np.ndarray | None = None
         self.dt = self.config.sim.control_dt
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(NUM_JOINTS,), dtype=np.float32)
@@ -123,38 +127,32 @@ class ImitationEnv(gym.Env):
         return self.motion.pose(self.sim.time + self.dt)
 
     def action_to_targets(self, action: np.ndarray) -> np.ndarray:
-        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        # np.minimum/np.maximum: the same as np.clip, several microseconds cheaper per call.
+        a = np.minimum(np.maximum(np.asarray(action, dtype=np.float64), -1.0), 1.0)
         if self.config.action_mode == "absolute":
             return a + 1.0
-        return np.clip(self.reference_target() + self.config.residual_scale * a, JOINT_LOWER, JOINT_UPPER)
+        target = self.reference_target() + self.config.residual_scale * a
+        return np.minimum(np.maximum(target, JOINT_LOWER), JOINT_UPPER)
 
-    def _read_state(self, ref_pose: np.ndarray | None = None) -> tuple[HandState, np.ndarray | None]:
-        """The hand's state, and the reference pose's fingertips when given.
+    def _measure(self, ref_pose: np.ndarray, ref_vel: np.ndarray) -> RewardTerms:
+        """Read the joints; compute link poses, the reward against the reference and the observation.
 
-        Link poses come from FastHandKinematics on the simulated joint angles rather than from
-        PyBullet's getLinkStates: with a fixed palm they are the same to float precision
-        (tested) and one batched FK for the sim and the reference is cheaper per step.
+        Link poses come from the hand's kinematics applied to the simulated joint angles rather than
+        from PyBullet's getLinkStates: with a fixed palm they agree to float precision (tested),
+        and one compiled call (sila_core._step_kernel) is far cheaper than the numpy version.
         """
         q, qd = self.sim.joint_state()
-        batch = np.stack([q, ref_pose]) if ref_pose is not None else q[None]
-        positions, quats = self.kinematics.forward_batch(batch)
-        assert quats is not None
-        q15 = quats[0]
-        state = HandState(q, qd, positions[0], np.concatenate([q15, q15[2::3]]))
-        return state, (positions[1, 15:] if ref_pose is not None else None)
+        total, errors, values, positions, quats, ref_positions, obs = self._kernel(
+            q, qd, ref_pose, ref_vel, self.motion.phase(self.sim.time)
+        )
+        self._state = HandState(q, qd, positions, quats)
+        self._ref_tips = ref_positions[15:]
+        self._obs = obs
+        return RewardTerms(float(total), dict(zip(TERMS, errors.tolist(), strict=True)), dict(zip(TERMS, values.tolist(), strict=True)))
 
     def _observation(self) -> np.ndarray:
-        s = self._state
-        assert s is not None
-        return np.concatenate(
-            [
-                [self.motion.phase(self.sim.time)],
-                s.angles,
-                np.minimum(np.maximum(s.velocities, -MAX_OBS_VELOCITY), MAX_OBS_VELOCITY),
-                s.link_positions.ravel(),
-                s.link_quaternions[: len(SEGMENT_LINKS)].ravel(),
-            ]
-        ).astype(np.float32)
+        assert self._obs is not None
+        return self._obs
 
     # ---- gymnasium API --------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -167,10 +165,10 @@ class ImitationEnv(gym.Env):
         # Reference-state initialisation: the hand starts in the reference pose and velocity.
         pose, vel = self.motion.sample(start)
         self.sim.reset(pose, vel, time=start)
-        self._state = self._read_state()[0]
+        self._measure(pose, vel)
         self._steps = 0
         self.last_terms = None
-        return self._observation(), {"start_time": start}
+        return self._obs, {"start_time": start}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         return self.step_targets(self.action_to_targets(action))
@@ -183,11 +181,7 @@ class ImitationEnv(gym.Env):
         self._steps += 1
         t = self.sim.time
         ref_pose, ref_vel = self.motion.sample(t)
-        state, ref_tips = self._read_state(ref_pose)
-        self._state = state
-        terms = imitation_reward(
-            state.angles, state.velocities, state.fingertips, ref_pose, ref_vel, ref_tips, self.config.reward
-        )
+        terms = self._measure(ref_pose, ref_vel)
         self.last_terms = terms
         terminated = bool(
             self.config.termination_pose_error is not None
@@ -196,7 +190,7 @@ class ImitationEnv(gym.Env):
         truncated = self._steps >= self.config.episode_steps and not terminated
         info = terms.as_info()
         info["time"] = t
-        return self._observation(), terms.total, terminated, truncated, info
+        return self._obs, terms.total, terminated, truncated, info
 
     def close(self) -> None:
         self.sim.close()

@@ -88,7 +88,7 @@ def evaluate(
             rows["rv"].append(ref_vel)
             rows["sv"].append(state.velocities)
             rows["tg"].append(np.clip(targets, 0.0, 2.0))
-            rows["rt"].append(env.kinematics.fingertips(ref_pose))
+            rows["rt"].append(env._ref_tips.copy())
             rows["st"].append(state.fingertips)
             rows["r"].append(reward)
             for k in TERMS:

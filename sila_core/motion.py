@@ -73,6 +73,8 @@ class ReferenceMotion:
         angles.setflags(write=False)
         object.__setattr__(self, "angles", angles)
         object.__setattr__(self, "frame_duration", float(self.frame_duration))
+        # Cached: sampled every control step.
+        object.__setattr__(self, "_duration", (angles.shape[0] - 1) * float(self.frame_duration))
 
     # ---- sampling -------------------------------------------------------------------
     @property
@@ -81,7 +83,7 @@ class ReferenceMotion:
 
     @property
     def duration(self) -> float:
-        return (self.num_frames - 1) * self.frame_duration
+        return self._duration  # type: ignore[attr-defined]
 
     @property
     def fps(self) -> float:
@@ -89,14 +91,15 @@ class ReferenceMotion:
 
     def _locate(self, t: float) -> tuple[int, float]:
         """Segment index i and fraction a in [0, 1] for time t."""
+        d = self._duration  # type: ignore[attr-defined]
         if self.loop:
-            t = math.fmod(t, self.duration)
+            t = math.fmod(t, d)
             if t < 0:
-                t += self.duration
+                t += d
         else:
-            t = min(max(t, 0.0), self.duration)
+            t = min(max(t, 0.0), d)
         x = t / self.frame_duration
-        i = min(int(x), self.num_frames - 2)
+        i = min(int(x), self.angles.shape[0] - 2)
         return i, x - i
 
     def phase(self, t: float) -> float:
@@ -117,7 +120,13 @@ class ReferenceMotion:
         return (self.angles[i + 1] - self.angles[i]) / self.frame_duration
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        return self.pose(t), self.velocity(t)
+        """Pose and velocity at t (one segment lookup for both)."""
+        i, a = self._locate(t)
+        lo, hi = self.angles[i], self.angles[i + 1]
+        pose = lo + a * (hi - lo)
+        if not self.loop and (t < 0 or t >= self.duration):
+            return pose, np.zeros(NUM_JOINTS)
+        return pose, (hi - lo) / self.frame_duration
 
     def resampled(self, fps: float) -> ReferenceMotion:
         """The same motion at another frame rate (linear interpolation)."""
