@@ -24,10 +24,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     device: int | str = int(args.camera) if str(args.camera).isdigit() else str(args.camera)
     config = CaptureConfig(seconds=args.seconds, fps=args.fps, width=args.width, height=args.height)
-    print(
-        f"recording {config.seconds:g} s from {'camera ' if isinstance(device, int) else ''}{device} ...",
-        file=sys.stderr,
-    )
-    path, frames, fps = record_clip(device, args.out, config)
+
+    def started(label: str, frames: int, fps: float) -> None:
+        print(f"recording {frames} frames ({config.seconds:g} s at {fps:g} fps) from {label} ...", file=sys.stderr)
+
+    path, frames, fps = record_clip(device, args.out, config, on_start=started)
     print(f"wrote {path}: {frames} frames at {fps:g} fps")
     return 0

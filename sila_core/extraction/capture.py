@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,8 +61,15 @@ def check_clip_path(out: Path) -> Path:
     return out
 
 
-def record_clip(device: int | str, out: Path, config: CaptureConfig = CaptureConfig()) -> tuple[Path, int, float]:
+def record_clip(
+    device: int | str,
+    out: Path,
+    config: CaptureConfig = CaptureConfig(),
+    on_start: Callable[[str, int, float], None] | None = None,
+) -> tuple[Path, int, float]:
     """Record `config.seconds` from `device` (camera index, or a file/URL) to `out`.
+
+    on_start(device label, frames to record, fps) is called once the first frame has arrived.
 
     Returns (path, frames written, fps). Writes to a temporary file beside `out` and renames it
     only when the clip is complete, so a failure leaves nothing behind.
@@ -95,6 +103,8 @@ def record_clip(device: int | str, out: Path, config: CaptureConfig = CaptureCon
         writer = cv2.VideoWriter(tmp, cv2.VideoWriter_fourcc(*FOURCC[out.suffix.lower()]), fps, (w, h))
         if not writer.isOpened():
             raise ExtractionError(f"{out}: OpenCV cannot write {out.suffix} video here")
+        if on_start is not None:
+            on_start(label, wanted, fps)
         written = 0
         try:
             while True:

@@ -10,6 +10,7 @@ Every bad input raises ExtractionError with one line that names the file.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -39,7 +40,8 @@ from sila_core.motion import ReferenceMotion
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff"})
 HANDS = ("auto", "right", "left")
 
-# progress(frames processed, frames total (0 if unknown), frames with the hand so far)
+# progress(frames processed, frames total (0 if unknown), frames with a hand so far). It counts
+# any hand; the final detection rate counts the chosen one.
 Progress = Callable[[int, int, int], None]
 
 
@@ -246,7 +248,24 @@ def _track(per_frame: list[list[HandDetection]], right: bool) -> _Track:
     return _Track(right, detected, image, world, angles)
 
 
+def _one_hand_by_majority(per_frame: list[list[HandDetection]]) -> list[list[HandDetection]]:
+    """In footage with at most one hand per frame, give every detection the majority chirality.
+
+    MediaPipe's handedness label flips now and then on a single hand; the landmarks are
+    still that hand, so a flipped frame is relabelled rather than lost.
+    """
+    if any(len(dets) > 1 for dets in per_frame):
+        return per_frame
+    votes = [dets[0].right_geometry for dets in per_frame if dets]
+    if not votes:
+        return per_frame
+    right = sum(votes) * 2 >= len(votes)
+    return [[dataclasses.replace(d, right_geometry=right) for d in dets] for dets in per_frame]
+
+
 def _choose_track(per_frame: list[list[HandDetection]], hand: str, min_rate: float, video: bool) -> tuple[_Track, str]:
+    if video:
+        per_frame = _one_hand_by_majority(per_frame)
     if hand != "auto":
         t = _track(per_frame, hand == "right")
         return t, f"{hand} (requested)"
@@ -271,9 +290,9 @@ def _choose_track(per_frame: list[list[HandDetection]], hand: str, min_rate: flo
 
 
 def _rate_error(label: Path, detected: int, total: int, what: str, min_rate: float, hand: str) -> ExtractionError:
-    which = "a hand" if hand == "auto" else f"a {hand} hand"
+    which = "hand" if hand == "auto" else f"{hand} hand"
     if detected == 0:
-        return ExtractionError(f"{label}: no hand detected ({which}) in any of {total} {what} (detection rate 0%)")
+        return ExtractionError(f"{label}: no {which} detected in any of {total} {what} (detection rate 0%)")
     return ExtractionError(
         f"{label}: {which} detected in {detected} of {total} {what}, detection rate {detected / total:.1%}, "
         f"below the {min_rate:.0%} needed"
@@ -294,8 +313,6 @@ def _detect_video(
                 if not ok:
                     break
                 dets = detector.detect(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
-                if config.hand != "auto":
-                    dets = [d for d in dets if d.right_geometry == (config.hand == "right")]
                 per_frame.append(dets)
                 with_hand += bool(dets)
                 if progress is not None:
