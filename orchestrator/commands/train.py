@@ -27,7 +27,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--hidden", default=None, help="MLP hidden sizes, comma-separated, e.g. 1024,512")
     p.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
                    help="override an SB3 parameter, e.g. --set learning_rate=1e-4 (repeatable)")
-    p.add_argument("--out", required=True, type=Path, help="output folder (created)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder, created (default artifacts/runs/MOTION-ALGO-PRESET-sSEED)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--record", metavar="FILE.rrd", default=None,
                    help="after training, evaluate the final policy once more and write a Rerun recording of it")
@@ -69,10 +70,11 @@ def run(args: argparse.Namespace) -> int:
         record = check_recording_path(args.record)
     config = TrainConfig.from_preset(args.algo, args.preset, **_overrides(args))
     motion = load_motion(args.motion)
-    result = train(config, motion, args.out, progress=not args.no_progress)
+    out = args.out or Path("artifacts") / "runs" / f"{motion.name}-{config.algo}-{config.preset}-s{config.seed}"
+    result = train(config, motion, out, progress=not args.no_progress)
     print(
         f"{config.algo} ({config.preset}) on {motion.name}: {result.final_reward:.1f} / {config.eval_steps} "
-        f"after {result.steps} steps in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {args.out}"
+        f"after {result.steps} steps in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {out}"
     )
     if record is not None and result.model_path is not None:
         _record_final_policy(config, motion, result.model_path, record)

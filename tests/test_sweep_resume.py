@@ -1,0 +1,88 @@
+"""Resume after SIGKILL and clean Ctrl-C, for real: the CLI in a subprocess, killed mid-sweep."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import optuna
+import pyarrow.parquet as pq
+from optuna.trial import TrialState
+from sweep_helpers import tiny_pd, write_spec
+
+TIMEOUT_S = 150
+
+
+def _sweep_cmd(spec: Path, out_root: Path) -> list[str]:
+    return [sys.executable, "-m", "orchestrator.cli", "sweep", str(spec), "--out-root", str(out_root), "--quiet",
+            "--recordings", "none"]
+
+
+def _rows(folder: Path) -> list[dict]:
+    path = folder / "trials.parquet"
+    return pq.read_table(path).to_pylist() if path.exists() else []
+
+
+def _start_and_wait_for_rows(cmd: list[str], folder: Path, rows: int) -> subprocess.Popen:
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + TIMEOUT_S
+    while len(_rows(folder)) < rows:
+        assert proc.poll() is None, f"sweep ended early: {proc.communicate()}"
+        assert time.monotonic() < deadline, "sweep made no progress"
+        time.sleep(0.1)
+    return proc
+
+
+def _spec(tmp_path: Path, name: str) -> Path:
+    # Trials sleep 1.5 s so that two are surely running when the orchestrator is killed.
+    doc = tiny_pd(name, bounds=[1], trials_per_bound=6, steps=20)
+    doc["testing"] = {"trial_delay_s": 1.5}
+    return write_spec(tmp_path, doc)
+
+
+def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
+    spec, out = _spec(tmp_path, "pd-kill"), tmp_path / "out"
+    folder = out / "pd-kill"
+    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 2)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=30)
+    before = {r["trial_id"]: r for r in _rows(folder)}
+    assert 2 <= len(before) < 6
+    storage = f"sqlite:///{folder / 'study.db'}"
+    study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
+    running = {t.user_attrs["sila_trial_id"] for t in study.trials if t.state == TrialState.RUNNING}
+    assert running and not running & set(before), "the kill should leave unrecorded trials running"
+
+    done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
+    assert done.returncode == 0, done.stderr
+    after = _rows(folder)
+    ids = [r["trial_id"] for r in after]
+    assert len(ids) == 6 and len(set(ids)) == 6, "no row lost or duplicated"
+    assert all(r["status"] == "complete" for r in after)
+    for tid, row in before.items():  # finished trials were kept, not run again
+        again = next(r for r in after if r["trial_id"] == tid)
+        assert again["ended_at"] == row["ended_at"] and again["kp"] == row["kp"]
+    assert running <= set(ids), "trials that were running are re-run under the same id"
+    study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
+    assert sum(t.state == TrialState.COMPLETE for t in study.trials) == 6
+    assert not [t for t in study.trials if t.state in (TrialState.RUNNING, TrialState.WAITING)]
+
+
+def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
+    spec, out = _spec(tmp_path, "pd-int"), tmp_path / "out"
+    folder = out / "pd-int"
+    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
+    os.kill(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "interrupted: cancelled" in err and "run the same command again to resume" in err
+    kept = _rows(folder)
+    assert 1 <= len(kept) < 6
+    done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
+    assert done.returncode == 0, done.stderr
+    ids = [r["trial_id"] for r in _rows(folder)]
+    assert len(ids) == 6 and len(set(ids)) == 6
