@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from sila_core.errors import ExtractionError, SiLaError
+from sila_core.extraction.mediapipe_hands import DetectorConfig
 from sila_core.extraction.pipeline import (
     ExtractionConfig,
     ExtractionResult,
@@ -67,6 +68,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=float,
         default=t.transition_s,
         help=f"images: seconds from open hand to the shape and back (default {t.transition_s:g})",
+    )
+    p.add_argument(
+        "--max-hands",
+        type=int,
+        choices=(1, 2),
+        default=DetectorConfig().max_num_hands,
+        help="hands MediaPipe looks for (default 2, so --hand can choose; 1 is about twice as fast on video)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
@@ -140,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
         smoothing=OneEuroConfig(min_cutoff_hz=args.min_cutoff, beta=args.beta),
         trim=TrimConfig() if args.trim else None,
         static_timing=timing,
+        detector=DetectorConfig(max_num_hands=args.max_hands),
     )
     unit = "frames" if kind == "video" else "images"
     started = time.monotonic()

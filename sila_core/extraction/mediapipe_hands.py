@@ -28,6 +28,7 @@ import numpy as np
 from sila_core.errors import ConfigError, ExtractionError
 
 _HARMLESS_IMPORT_MESSAGE = "'MessageFactory' object has no attribute 'GetPrototype'"
+_QUIET_HAND_FRAMES = 5
 _lock = threading.Lock()
 _mp: ModuleType | None = None
 
@@ -153,7 +154,7 @@ class HandDetector:
     def __init__(self, static_image_mode: bool, config: DetectorConfig = DetectorConfig()) -> None:
         mp = import_mediapipe()
         self.config = config
-        self._started = False
+        self._hand_frames = 0
         # protobuf 6 flags mediapipe's use of FieldDescriptor.label() as deprecated while the
         # graph is configured; that is mediapipe's business, not the user's.
         with _quiet_native_stderr(), warnings.catch_warnings():
@@ -169,14 +170,15 @@ class HandDetector:
     def detect(self, rgb: np.ndarray) -> list[HandDetection]:
         if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
             raise ValueError(f"expected an RGB uint8 image (H, W, 3), got {rgb.dtype} {rgb.shape}")
-        if self._started:
+        if self._hand_frames >= _QUIET_HAND_FRAMES:
             result = self._hands.process(rgb)
         else:
             # The TFLite interpreters start lazily and log to fd 2 when they do: the palm model
-            # on the first frame, the landmark model on the first frame with a palm in it.
+            # on the first frame, the landmark model once a palm is found, possibly from a
+            # graph thread just after process() returns; so stay quiet for a few hand frames.
             with _quiet_native_stderr():
                 result = self._hands.process(rgb)
-            self._started = bool(result.multi_hand_landmarks)
+            self._hand_frames += bool(result.multi_hand_landmarks)
         if not result.multi_hand_landmarks:
             return []
         out = []
