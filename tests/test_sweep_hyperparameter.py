@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import optuna
 import pyarrow.parquet as pq
+from optuna.trial import TrialState
 from sweep_helpers import ray_local, spec_of, tiny_hp  # noqa: F401  (ray_local is a fixture)
 
 from orchestrator import ray_backend
@@ -33,6 +35,11 @@ def test_quick_hyperparameter_sweep_end_to_end(ray_local, tmp_path: Path):  # no
         assert [c["env_steps"] for c in mine][: 1] == [0]
         assert len(mine) == 3 or r["status"] == "pruned"
         assert mine[-1]["reward"] == r["objective"]
+    # Intermediate evaluations reached Optuna through the mailbox (what pruning decides on).
+    study = optuna.load_study(study_name="hp-e2e/ppo", storage=f"sqlite:///{folder / 'study.db'}")
+    for t in study.trials:
+        assert t.state in (TrialState.COMPLETE, TrialState.PRUNED)
+        assert sorted(t.intermediate_values)[:2] == [0, 64]
 
 
 def test_several_seeds_per_trial(ray_local, tmp_path: Path):  # noqa: F811
