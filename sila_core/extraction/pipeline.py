@@ -300,9 +300,31 @@ def _rate_error(label: Path, detected: int, total: int, what: str, min_rate: flo
 
 
 # ---- video ---------------------------------------------------------------------------------------
+def _check_complete(path: Path, min_fraction: float) -> None:
+    """Fail fast on a truncated video: demux and decode it once, without MediaPipe.
+
+    Decoding is a small fraction of detection's cost, and it lets a broken file fail in a
+    moment instead of after most of its frames went through the hand model.
+    """
+    cap, _, total = _open_video(path)
+    try:
+        decoded = 0
+        while cap.grab():
+            decoded += 1
+    finally:
+        cap.release()
+    if decoded == 0:
+        raise ExtractionError(f"{path}: not a readable video (no frame could be decoded)")
+    if total > 0 and decoded < min_fraction * total:
+        raise ExtractionError(
+            f"{path}: truncated or corrupt video: decoded {decoded} of the {total} frames its header announces"
+        )
+
+
 def _detect_video(
     path: Path, config: ExtractionConfig, progress: Progress | None
 ) -> tuple[list[list[HandDetection]], float]:
+    _check_complete(path, config.min_read_fraction)
     cap, fps, total = _open_video(path)
     per_frame: list[list[HandDetection]] = []
     with_hand = 0
