@@ -172,3 +172,64 @@ def test_configs_validate() -> None:
         ExtractionConfig(fps=-1)
     with pytest.raises(ConfigError):
         ExtractionConfig(min_detection_rate=2)
+
+
+# ---- choosing the hand (synthetic detections, no MediaPipe) ---------------------------------
+def _detection(angles: np.ndarray, right: bool, size: float = 0.2, label: str | None = None):  # noqa: ANN202
+    from sila_core.extraction.mediapipe_hands import HandDetection  # noqa: PLC0415
+
+    world = skeleton_from_angles(angles)
+    if not right:
+        world = mirror(world)
+    image = np.zeros((NUM_LANDMARKS, 3))
+    image[:, :2] = np.linspace(0.1, 0.1 + size, NUM_LANDMARKS)[:, None]
+    return HandDetection(label or ("Left" if right else "Right"), 0.9, right, image, world)
+
+
+def test_auto_picks_the_hand_that_moves() -> None:
+    from sila_core.extraction.pipeline import motion_from_detections  # noqa: PLC0415
+
+    n = 40
+    wave = 0.8 + 0.6 * np.sin(np.linspace(0, 4 * np.pi, n))
+    per_frame = []
+    for i in range(n):
+        moving = np.full(NUM_JOINTS, wave[i])
+        per_frame.append([_detection(np.full(NUM_JOINTS, 0.3), True, size=0.4), _detection(moving, False)])
+    from pathlib import Path  # noqa: PLC0415
+
+    fake = Path(__file__)  # any existing file: only its name and hash go into the metadata
+    res = motion_from_detections(fake, per_frame, 25.0, ExtractionConfig())
+    assert res.hand == "left" and "moves most" in res.hand_reason
+    still = motion_from_detections(fake, per_frame, 25.0, ExtractionConfig(hand="right"))
+    assert still.hand == "right" and np.allclose(still.motion.angles, 0.3, atol=1e-6)
+
+
+def test_one_hand_label_flips_are_relabelled() -> None:
+    from pathlib import Path  # noqa: PLC0415
+
+    from sila_core.extraction.pipeline import motion_from_detections  # noqa: PLC0415
+
+    n = 30
+    q = np.full(NUM_JOINTS, 0.7)
+    per_frame = [[_detection(q, True)] for _ in range(n)]
+    # Frame 10: MediaPipe calls the same right hand left (its landmarks are still the right hand).
+    per_frame[10] = [_detection(q, True)]
+    object.__setattr__(per_frame[10][0], "right_geometry", False)
+    res = motion_from_detections(Path(__file__), per_frame, 25.0, ExtractionConfig())
+    assert res.detection_rate == 1.0 and res.hand == "right"
+    np.testing.assert_allclose(res.raw_angles, 0.7, atol=1e-9)
+
+
+def test_gaps_and_rate_in_the_pipeline() -> None:
+    from pathlib import Path  # noqa: PLC0415
+
+    from sila_core.errors import ExtractionError  # noqa: PLC0415
+    from sila_core.extraction.pipeline import motion_from_detections  # noqa: PLC0415
+
+    q = np.full(NUM_JOINTS, 0.5)
+    per_frame = [[_detection(q, True)] if i % 4 else [] for i in range(40)]  # 75% detected, 1-frame gaps
+    res = motion_from_detections(Path(__file__), per_frame, 25.0, ExtractionConfig())
+    assert res.motion.metadata["frames_interpolated"] == "9" and res.detection_rate == 0.75
+    sparse = [[_detection(q, True)] if i % 3 == 0 else [] for i in range(40)]  # 35%
+    with pytest.raises(ExtractionError, match=r"detection rate 35\.0%, below the 50% needed"):
+        motion_from_detections(Path(__file__), sparse, 25.0, ExtractionConfig())

@@ -490,7 +490,8 @@ def extract_images(
         sha_note = "sha256 of the lines 'name<TAB>sha256' of the sorted images"
     else:
         digest, sha_note = sha256_of(path), "sha256 of the file"
-    timing = config.static_timing
+    # The requested fps sets the frame duration; the phase durations stay as configured.
+    timing = dataclasses.replace(config.static_timing, frame_duration=1.0 / config.fps)
     metadata = {
         "kind": "images",
         "source_file": str(path.resolve()),
@@ -510,8 +511,6 @@ def extract_images(
         "extractor": f"mediapipe hands 0.10.14 (static images), model_complexity {config.detector.model_complexity}, world landmarks",
     }
     motion = static_shape_motion(shape, path.stem, timing, source=str(path), metadata=metadata)
-    if abs(motion.frame_duration - 1.0 / config.fps) > 1e-12:
-        motion = motion.resampled(config.fps)
     return ExtractionResult(
         motion=motion,
         kind="images",
