@@ -28,7 +28,6 @@ import numpy as np
 from sila_core.errors import ConfigError, ExtractionError
 
 _HARMLESS_IMPORT_MESSAGE = "'MessageFactory' object has no attribute 'GetPrototype'"
-_QUIET_HAND_FRAMES = 5
 _lock = threading.Lock()
 _mp: ModuleType | None = None
 
@@ -154,7 +153,6 @@ class HandDetector:
     def __init__(self, static_image_mode: bool, config: DetectorConfig = DetectorConfig()) -> None:
         mp = import_mediapipe()
         self.config = config
-        self._hand_frames = 0
         # protobuf 6 flags mediapipe's use of FieldDescriptor.label() as deprecated while the
         # graph is configured; that is mediapipe's business, not the user's.
         with _quiet_native_stderr(), warnings.catch_warnings():
@@ -166,19 +164,15 @@ class HandDetector:
                 min_detection_confidence=config.min_detection_confidence,
                 min_tracking_confidence=config.min_tracking_confidence,
             )
+            # Warm up on a blank frame inside the same quiet window: the TFLite interpreters
+            # start (and log to fd 2) on the graph's threads between construction and the
+            # first result. A blank frame has no hand, so it leaves no tracking state behind.
+            self._hands.process(np.zeros((64, 64, 3), dtype=np.uint8))
 
     def detect(self, rgb: np.ndarray) -> list[HandDetection]:
         if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
             raise ValueError(f"expected an RGB uint8 image (H, W, 3), got {rgb.dtype} {rgb.shape}")
-        if self._hand_frames >= _QUIET_HAND_FRAMES:
-            result = self._hands.process(rgb)
-        else:
-            # The TFLite interpreters start lazily and log to fd 2 when they do: the palm model
-            # on the first frame, the landmark model once a palm is found, possibly from a
-            # graph thread just after process() returns; so stay quiet for a few hand frames.
-            with _quiet_native_stderr():
-                result = self._hands.process(rgb)
-            self._hand_frames += bool(result.multi_hand_landmarks)
+        result = self._hands.process(rgb)
         if not result.multi_hand_landmarks:
             return []
         out = []
