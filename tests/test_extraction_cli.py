@@ -102,6 +102,15 @@ def test_unwritable_output(clips: dict[str, Path], tmp_path: Path, capsys: pytes
     assert rc == 2 and len(err) == 1 and "is a folder" in err[0]
 
 
+def test_bad_record_path(clips: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("orchestrator.recordings")  # without it, --record is skipped with a warning
+    out = tmp_path / "m.parquet"
+    rrd = tmp_path / "missing" / "x.rrd"
+    argv = ["extract", str(clips["short"]), "--out", str(out), "--record", str(rrd)]
+    assert "does not exist" in _fails(capsys, argv, "x.rrd", out)
+    assert not rrd.parent.exists()
+
+
 def test_truncated_video(clips: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "m.parquet"
     line = _fails(capsys, ["extract", str(clips["truncated"]), "--out", str(out), "--quiet"], "truncated.mp4", out)

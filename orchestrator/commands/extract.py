@@ -136,9 +136,11 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
         else:
-            check = getattr(importlib.import_module(RECORDINGS_MODULE), "check_recording_path", None)
-            if check is not None:
-                check(args.record)
+            # Checked here without creating folders (the recordings module would create a
+            # missing one), so that a failed extraction leaves nothing behind.
+            if args.record.suffix != ".rrd":
+                raise ExtractionError(f"{args.record}: expected a recording file name ending in .rrd")
+            check_output_path(args.record)
     timing = StaticMotionTiming(hold_s=args.hold, transition_s=args.transition, release_s=args.transition)
     config = ExtractionConfig(
         hand=args.hand,
