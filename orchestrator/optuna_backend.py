@@ -38,6 +38,30 @@ def storage_url(path: Path) -> str:
     return f"sqlite:///{path.resolve()}"
 
 
+def open_storage(path: Path) -> optuna.storages.RDBStorage:
+    """The study's SQLite storage, in WAL mode with synchronous=NORMAL.
+
+    Why: the driver asks and tells once per trial and each is several commits; with SQLite's
+    default rollback journal and a full fsync per commit an `ask` took ~170 ms on a busy 2-core
+    machine (~45 ms in WAL), serial time in which a worker waits for its next trial. WAL with
+    synchronous=NORMAL survives a killed process (what resume is about); only an OS crash can lose
+    the last commits, and trials.parquet, not the study, is the record of finished trials.
+    """
+    from sqlalchemy import event
+
+    storage = optuna.storages.RDBStorage(storage_url(path))
+
+    def on_connect(dbapi_conn: Any, _record: Any) -> None:
+        cur = dbapi_conn.cursor()
+        cur.execute("PRAGMA journal_mode=WAL")
+        cur.execute("PRAGMA synchronous=NORMAL")
+        cur.close()
+
+    event.listen(storage.engine, "connect", on_connect)
+    storage.engine.dispose()  # connections opened before the listener lack the pragmas
+    return storage
+
+
 def distribution(name: str, rng: ParamRange) -> BaseDistribution:
     integer = rng.integer or HP_PARAMS.get(name) is int
     if rng.choices is not None:
@@ -81,7 +105,7 @@ class OptunaStudy:
         pruner: PrunerSpec | None = None,
     ) -> None:
         self.study = optuna.create_study(
-            storage=storage_url(db_path),
+            storage=open_storage(db_path),
             study_name=study_name,
             direction=direction,
             sampler=optuna.samplers.TPESampler(seed=seed, constant_liar=True),

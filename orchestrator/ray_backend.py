@@ -79,7 +79,12 @@ def wait(handles: list[Any], timeout: float) -> list[Any]:
     """The handles that finished within `timeout` seconds (possibly none)."""
     if not handles:
         return []
-    ready, _ = ray.wait(handles, num_returns=len(handles), timeout=timeout)
+    # Return on the first finished task (a free worker gets its next trial at once), plus any
+    # others that are already done.
+    ready, rest = ray.wait(handles, num_returns=1, timeout=timeout)
+    if ready and rest:
+        more, _ = ray.wait(rest, num_returns=len(rest), timeout=0)
+        ready += more
     return ready
 
 
