@@ -19,6 +19,7 @@ The presets and the reasons for their values are in `sila_core.training_presets`
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
@@ -33,17 +34,25 @@ from typing import Any
 
 import numpy as np
 
-from sila_core.env import OBS_SIZE, EnvConfig, ImitationEnv
+from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.errors import ConfigError, PolicyError
 from sila_core.evaluation import EvaluationResult, evaluate
 from sila_core.hand_model import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
+from sila_core.policy_features import (
+    FEATURE_SETS,
+    FeatureWrapper,
+    observation_layout,
+    observation_size,
+    policy_observation,
+)
 from sila_core.reward import TERMS
 from sila_core.training_presets import ALGOS, PRESETS, SB3_KWARGS, SPECIAL_KEYS, preset_values
 
 # Names the observation layout documented in sila_core.env; a policy saved for another layout
-# (another size or meaning of the observation vector) is refused at load time.
-OBS_LAYOUT = f"sila-obs-v1/{OBS_SIZE}"
+# (another size or meaning of the observation vector) is refused at load time. Policies with
+# extra reference features (sila_core.policy_features) name them after a "+".
+OBS_LAYOUT = observation_layout("none")
 POLICY_META = "sila_policy.json"
 MODEL_FILE = "model.zip"
 BEST_MODEL_FILE = "best_model.zip"
@@ -70,6 +79,7 @@ class TrainConfig:
     algo_params: Mapping[str, Any] = field(default_factory=dict)
     env: EnvConfig = field(default_factory=EnvConfig)
     normalize_observations: bool = True
+    policy_features: str = "none"  # extra policy inputs, see sila_core.policy_features
     eval_every: int = 20_000  # env steps (all envs together) between evaluations
     eval_steps: int = 2000
     checkpoint_best: bool = True  # also keep best_model.zip
@@ -91,6 +101,8 @@ class TrainConfig:
         object.__setattr__(self, "hidden_sizes", hs)
         if not isinstance(self.env, EnvConfig):
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
+        if self.policy_features not in FEATURE_SETS:
+            raise ConfigError(f"policy_features: {self.policy_features!r}, expected one of {', '.join(FEATURE_SETS)}")
         if not isinstance(self.normalize_observations, bool):
             raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
         if not isinstance(self.algo_params, Mapping):
@@ -145,6 +157,7 @@ class TrainConfig:
             "algo_params": dict(self.algo_params),
             "env": self.env.to_dict(),
             "normalize_observations": self.normalize_observations,
+            "policy_features": self.policy_features,
             "eval_every": self.eval_every,
             "eval_steps": self.eval_steps,
             "checkpoint_best": self.checkpoint_best,
@@ -234,19 +247,24 @@ class PolicyController:
     Deterministic (the mean action). Unpacks as `model, normalizer = load_policy(path)`.
     """
 
-    def __init__(self, model: Any, normalizer: ObsNormalizer | None, env_config: EnvConfig, name: str = "policy") -> None:
+    def __init__(
+        self, model: Any, normalizer: ObsNormalizer | None, env_config: EnvConfig, name: str = "policy",
+        features: str = "none",
+    ) -> None:
         self.model = model
         self.normalizer = normalizer
         self.env_config = env_config
         self.name = name
+        self.features = features
 
-    def action(self, observation: np.ndarray) -> np.ndarray:
-        obs = self.normalizer(observation) if self.normalizer is not None else np.asarray(observation, dtype=np.float32)
+    def action(self, policy_obs: np.ndarray) -> np.ndarray:
+        """The deterministic action for a policy observation (env observation + features)."""
+        obs = self.normalizer(policy_obs) if self.normalizer is not None else np.asarray(policy_obs, dtype=np.float32)
         action, _ = self.model.predict(obs, deterministic=True)
         return np.asarray(action, dtype=np.float64)
 
     def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
-        return env.action_to_targets(self.action(observation))
+        return env.action_to_targets(self.action(policy_observation(env, observation, self.features)))
 
     def __iter__(self):  # noqa: ANN204 - tuple-style unpacking (model, normalizer)
         return iter((self.model, self.normalizer))
@@ -256,6 +274,31 @@ def _algo_class(algo: str) -> Any:
     from stable_baselines3 import PPO, SAC
 
     return {"ppo": PPO, "sac": SAC}[algo]
+
+
+@functools.cache
+def _residual_sac_class() -> Any:
+    from stable_baselines3 import SAC
+
+    class ResidualSAC(SAC):
+        """SAC whose actor waits `actor_delay_updates` gradient steps (critic burn-in) and
+        learns at `actor_lr_scale` times the critic's rate.
+
+        Residual SAC starts at retargeting; an actor that follows a critic fitted on a few
+        thousand samples walks away from it (the NOTES prototype fell from 1893 to ~1840).
+        Zero learning rate leaves Adam's step exactly zero. Saved zips load with SAC.load.
+        """
+
+        actor_delay_updates: int = 0
+        actor_lr_scale: float = 1.0
+
+        def _update_learning_rate(self, optimizers: Any) -> None:
+            super()._update_learning_rate(optimizers)
+            scale = 0.0 if self._n_updates < self.actor_delay_updates else self.actor_lr_scale
+            for group in self.actor.optimizer.param_groups:
+                group["lr"] = group["lr"] * scale
+
+    return ResidualSAC
 
 
 def load_policy(path: str | Path) -> PolicyController:
@@ -274,9 +317,11 @@ def load_policy(path: str | Path) -> PolicyController:
             data = json.loads(zf.read("data"))
         except (json.JSONDecodeError, UnicodeDecodeError):
             raise PolicyError(f"{path}: SB3 data is not readable JSON, expected an SB3 policy .zip") from None
-    layout = meta.get("obs_layout")
-    if layout is not None and layout != OBS_LAYOUT:
-        raise PolicyError(f"{path}: trained for observation layout {layout}, expected {OBS_LAYOUT}")
+    layout = meta.get("obs_layout", OBS_LAYOUT)
+    features = meta.get("policy_features", "none")
+    if features not in FEATURE_SETS or layout != observation_layout(features):
+        expected = " or ".join(observation_layout(f) for f in FEATURE_SETS)
+        raise PolicyError(f"{path}: trained for observation layout {layout}, expected {expected}")
     algo = meta.get("algo") or _guess_algo(data)
     if algo not in ALGOS:
         raise PolicyError(f"{path}: policy class {algo!r}, expected a PPO or SAC policy")
@@ -288,14 +333,16 @@ def load_policy(path: str | Path) -> PolicyController:
     except Exception as exc:  # SB3 raises many kinds on a damaged or foreign zip
         raise PolicyError(f"{path}: SB3 could not load it ({type(exc).__name__}), expected an SB3 {algo.upper()} zip") from None
     obs_shape = tuple(model.observation_space.shape or ())
-    if obs_shape != (OBS_SIZE,):
-        raise PolicyError(f"{path}: trained for observations of shape {obs_shape}, expected ({OBS_SIZE},) ({OBS_LAYOUT})")
+    if obs_shape != (observation_size(features),):
+        raise PolicyError(
+            f"{path}: trained for observations of shape {obs_shape}, expected ({observation_size(features)},) ({layout})"
+        )
     act_shape = tuple(model.action_space.shape or ())
     if act_shape != (NUM_JOINTS,):
         raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({NUM_JOINTS},)")
     normalizer = ObsNormalizer.from_dict(meta["normalizer"]) if meta.get("normalizer") else None
     env_config = EnvConfig.from_dict(meta["env"]) if meta.get("env") else EnvConfig()
-    return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}")
+    return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}", features=features)
 
 
 def _guess_algo(data: Mapping[str, Any]) -> str | None:
@@ -317,22 +364,26 @@ def evaluate_policy(path: str | Path, motion: ReferenceMotion, steps: int = 2000
 class _EnvFactory:
     """Picklable env constructor for SubprocVecEnv workers."""
 
-    def __init__(self, motion: ReferenceMotion, config: EnvConfig) -> None:
+    def __init__(self, motion: ReferenceMotion, config: EnvConfig, features: str) -> None:
         self.motion = motion
         self.config = config
+        self.features = features
 
     def __call__(self) -> Any:
         import torch
         from stable_baselines3.common.monitor import Monitor
 
         torch.set_num_threads(1)  # workers only step physics; never let torch spawn threads there
-        return Monitor(ImitationEnv(self.motion, self.config))
+        env: Any = ImitationEnv(self.motion, self.config)
+        if self.features != "none":
+            env = FeatureWrapper(env, self.features)
+        return Monitor(env)
 
 
 def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    fns = [_EnvFactory(motion, config.env) for _ in range(config.n_envs)]
+    fns = [_EnvFactory(motion, config.env, config.policy_features) for _ in range(config.n_envs)]
     venv = SubprocVecEnv(fns) if config.n_envs > 1 else DummyVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
@@ -360,9 +411,12 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
         policy_kwargs["optimizer_kwargs"] = {"weight_decay": float(weight_decay)}
     if config.algo == "sac" and isinstance(params.get("train_freq"), list):
         params["train_freq"] = tuple(params["train_freq"])
-    model = _algo_class(config.algo)(
-        "MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params
-    )
+    actor_delay = int(params.pop("actor_delay_updates", 0))
+    actor_lr_scale = float(params.pop("actor_lr_scale", 1.0))
+    klass = _residual_sac_class() if config.algo == "sac" else _algo_class(config.algo)
+    model = klass("MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
+    if config.algo == "sac":
+        model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
     with torch.no_grad():
         if config.algo == "sac":
             actor = model.policy.actor
@@ -441,7 +495,8 @@ def save_policy(model: Any, path: Path, config: TrainConfig, normalizer: ObsNorm
     meta = {
         "format": "sila-policy-1",
         "algo": config.algo,
-        "obs_layout": OBS_LAYOUT,
+        "obs_layout": observation_layout(config.policy_features),
+        "policy_features": config.policy_features,
         "env": config.env.to_dict(),
         "normalizer": normalizer.to_dict() if normalizer is not None else None,
         "train_config": config.to_dict(),
@@ -559,7 +614,7 @@ def train(
 
         def do_eval(steps: int) -> CurvePoint:
             t0 = time.perf_counter()
-            ctrl = PolicyController(model, normalizer(), config.env)
+            ctrl = PolicyController(model, normalizer(), config.env, features=config.policy_features)
             res = evaluate(ctrl, motion, config.eval_steps, config.env)
             state["eval_seconds"] += time.perf_counter() - t0
             point = CurvePoint(steps, time.perf_counter() - start, res.total, dict(res.term_sums), state["eval_seconds"])

@@ -29,10 +29,13 @@ SB3_KWARGS: dict[str, frozenset[str]] = {
 }
 # Keys SiLa routes itself: log_std_init (PPO: policy_kwargs; SAC: the log-std head's bias),
 # weight_decay (optimizer_kwargs), action_init_gain (orthogonal-init gain of the action-mean
-# layer, bias zeroed), ortho_init (PPO), n_critics (SAC).
+# layer, bias zeroed), ortho_init (PPO), n_critics (SAC), actor_delay_updates and
+# actor_lr_scale (SAC: critic burn-in and a slower actor, see training.ResidualSAC).
 SPECIAL_KEYS: dict[str, frozenset[str]] = {
     "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init"}),
-    "sac": frozenset({"log_std_init", "weight_decay", "action_init_gain", "n_critics"}),
+    "sac": frozenset({
+        "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale"
+    }),
 }
 
 # The paper's formulation (authors' code, ../shared/data/README.md): absolute PD targets
@@ -59,6 +62,7 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "n_envs": 2,
         "normalize_observations": True,
         "env": _FAST_ENV,
+        "policy_features": "reference",
         "eval_every": 20_000,
         # The NOTES prototype's values: exploration std e^-1.5 = 0.22 of the action unit
         # (0.067 rad at residual_scale 0.3) and a short horizon (gamma 0.95 ~ 20 steps).
@@ -85,6 +89,7 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "n_envs": 2,
         "normalize_observations": True,
         "env": _FAST_ENV,
+        "policy_features": "reference",
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,

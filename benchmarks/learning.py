@@ -1,0 +1,174 @@
+"""Learning benchmark: PPO and SAC (`fast` preset) on the authors' letters, Table-II shaped.
+
+For each letter, algorithm and seed, one training runs for a wall-clock budget (--minutes),
+evaluated with the fixed 2000-step protocol every --eval-every env steps. The table gives, per
+letter: retargeting; per algorithm the score at the budget and at 2 minutes (median and
+min-max over seeds); env steps and wall seconds to first beat retargeting and to close half
+of the gap to 2000 (median over seeds, '-' where a seed never got there: then the median
+counts it as never); training steps/s. Wall seconds include the periodic evaluations.
+
+    python benchmarks/learning.py                       # the full benchmark: hours
+    python benchmarks/learning.py --letters A --seeds 0 --minutes 5 --algos ppo
+
+Writes artifacts/benchmarks/learning_table.parquet (the printed table), learning_runs.parquet
+(one row per run) and learning_curves.parquet (every evaluation of every run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from sila_core.evaluation import evaluate_retargeting
+from sila_core.motion import load_motion
+from sila_core.training import CurvePoint, TrainConfig, train
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_MOTIONS = REPO.parent / "shared" / "data" / "deepmimic_motions"
+EARLY_SECONDS = 120.0  # the issue's "beat retargeting within 2 minutes"
+
+
+def first_reaching(curve: list[CurvePoint], level: float) -> CurvePoint | None:
+    return next((c for c in curve if c.reward > level), None)
+
+
+def score_at(curve: list[CurvePoint], seconds: float) -> float:
+    """The last evaluation finished within `seconds` of wall time."""
+    done = [c for c in curve if c.wall_seconds <= seconds]
+    return done[-1].reward if done else float("nan")
+
+
+def run_one(letter: str, algo: str, seed: int, motion, retarget: float, args: argparse.Namespace, out: Path) -> tuple[dict, list[dict]]:
+    budget = args.minutes * 60.0
+    config = TrainConfig.from_preset(
+        algo, "fast", seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, n_envs=args.n_envs
+    )
+    # Stop at the first evaluation past the wall-clock budget.
+    result = train(config, motion, out / f"{letter}-{algo}-s{seed}", on_evaluation=lambda p: p.wall_seconds >= budget)
+    curve = result.curve
+    half = retarget + 0.5 * (2000.0 - retarget)
+    beat, closed = first_reaching(curve, retarget), first_reaching(curve, half)
+    last = curve[-1]
+    train_s = last.wall_seconds - last.eval_seconds
+    row = {
+        "letter": letter, "algo": algo, "seed": seed, "retargeting": retarget,
+        "final": last.reward, "final_steps": last.steps, "final_seconds": last.wall_seconds,
+        "at_2min": score_at(curve, EARLY_SECONDS), "best": max(c.reward for c in curve),
+        "beat_steps": beat.steps if beat else None, "beat_seconds": beat.wall_seconds if beat else None,
+        "half_steps": closed.steps if closed else None, "half_seconds": closed.wall_seconds if closed else None,
+        "steps_per_s": last.steps / train_s if train_s > 0 else float("nan"),
+    }
+    curves = [{"letter": letter, "algo": algo, "seed": seed, "steps": c.steps, "wall_seconds": c.wall_seconds,
+               "reward": c.reward} for c in curve]
+    return row, curves
+
+
+def _median_or_never(values: list[float | None]) -> float | None:
+    """Median where 'never' (None) sorts above every number; None if the median is 'never'."""
+    keyed = sorted(values, key=lambda v: math.inf if v is None else v)
+    n = len(keyed)
+    mid = keyed[(n - 1) // 2 : n // 2 + 1]
+    if any(v is None for v in mid):
+        return None
+    return float(statistics.fmean(mid))
+
+
+def table_rows(runs: list[dict], algos: list[str]) -> list[dict]:
+    rows = []
+    for letter in dict.fromkeys(r["letter"] for r in runs):
+        row: dict = {"letter": letter}
+        for algo in algos:
+            rs = [r for r in runs if r["letter"] == letter and r["algo"] == algo]
+            if not rs:
+                continue
+            row["retargeting"] = rs[0]["retargeting"]
+            finals = [r["final"] for r in rs]
+            early = [r["at_2min"] for r in rs]
+            row[f"{algo}_median"] = statistics.median(finals)
+            row[f"{algo}_min"], row[f"{algo}_max"] = min(finals), max(finals)
+            row[f"{algo}_2min_median"] = statistics.median(early)
+            for key in ("beat_steps", "beat_seconds", "half_steps", "half_seconds"):
+                row[f"{algo}_{key}"] = _median_or_never([r[key] for r in rs])
+            row[f"{algo}_steps_per_s"] = statistics.median([r["steps_per_s"] for r in rs])
+            row[f"{algo}_seeds"] = len(rs)
+        rows.append(row)
+    return rows
+
+
+def _fmt(v: float | None, spec: str = ".0f") -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def print_table(rows: list[dict], algos: list[str], minutes: float) -> str:
+    head = ["letter", "retargeting"]
+    for a in algos:
+        A = a.upper()
+        head += [f"{A} @{minutes:g}min median (min-max)", f"{A} @2min", f"{A} >retarget steps / s",
+                 f"{A} half-gap steps / s", f"{A} steps/s"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["letter"], f"{r['retargeting']:.1f}"]
+        for a in algos:
+            if f"{a}_median" not in r:
+                cells += ["-"] * 5
+                continue
+            cells += [
+                f"{r[f'{a}_median']:.1f} ({r[f'{a}_min']:.1f}-{r[f'{a}_max']:.1f})",
+                _fmt(r[f"{a}_2min_median"], ".1f"),
+                f"{_fmt(r[f'{a}_beat_steps'])} / {_fmt(r[f'{a}_beat_seconds'])}",
+                f"{_fmt(r[f'{a}_half_steps'])} / {_fmt(r[f'{a}_half_seconds'])}",
+                _fmt(r[f"{a}_steps_per_s"]),
+            ]
+        lines.append("| " + " | ".join(cells) + " |")
+    text = "\n".join(lines)
+    print(text, flush=True)
+    return text
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--letters", nargs="+", default=list("ABCDEF"))
+    ap.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac"])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    ap.add_argument("--minutes", type=float, default=10.0, help="wall-clock budget per run (default 10)")
+    ap.add_argument("--eval-every", type=int, default=10_000, help="env steps between evaluations (default 10000)")
+    ap.add_argument("--n-envs", type=int, default=2)
+    ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
+    ap.add_argument("--motion-dir", type=Path, default=DEFAULT_MOTIONS)
+    ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks")
+    args = ap.parse_args()
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    run_dir = args.out / "learning_runs"
+    runs: list[dict] = []
+    curves: list[dict] = []
+    t0 = time.perf_counter()
+    for letter in args.letters:
+        motion = load_motion(args.motion_dir / f"{letter}.txt")
+        retarget = evaluate_retargeting(motion).total
+        for algo in args.algos:
+            for seed in args.seeds:
+                row, curve = run_one(letter, algo, seed, motion, retarget, args, run_dir)
+                runs.append(row)
+                curves += curve
+                print(f"{letter} {algo} seed {seed}: retargeting {retarget:.1f}, final {row['final']:.1f} at "
+                      f"{row['final_steps']} steps / {row['final_seconds']:.0f} s, 2 min {row['at_2min']:.1f}, "
+                      f"{row['steps_per_s']:.0f} steps/s", flush=True)
+                # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
+                pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
+                pq.write_table(pa.Table.from_pylist(curves), args.out / "learning_curves.parquet")
+    rows = table_rows(runs, args.algos)
+    pq.write_table(pa.Table.from_pylist(rows), args.out / "learning_table.parquet")
+    print(f"\nfast preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
+          f"{args.n_envs} envs; total {time.perf_counter() - t0:.0f} s\n")
+    print_table(rows, args.algos, args.minutes)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""Extra policy inputs computed from the reference, appended to ImitationEnv's observation.
+
+DeepMimic gives the policy only the phase, so the network must learn the reference motion
+itself as a function of phase before it can improve on following it. Retargeting's loss is
+mostly PD lag, and the residual that removes lag is close to linear in the reference's next
+pose error and velocity. Handing the policy those two vectors (what the retargeting
+controller already uses) turns that into an almost linear problem.
+
+Feature sets:
+    none       the env's observation as is (OBS_SIZE values): the paper's policy input
+    reference  + (reference pose at the next control time - current angles) (15)
+               + reference velocity at the next control time (15)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sila_core.env import OBS_SIZE, ImitationEnv
+from sila_core.hand_model import NUM_JOINTS
+
+FEATURE_SETS: tuple[str, ...] = ("none", "reference")
+_EXTRA = {"none": 0, "reference": 2 * NUM_JOINTS}
+
+
+def observation_size(features: str) -> int:
+    return OBS_SIZE + _EXTRA[features]
+
+
+def observation_layout(features: str) -> str:
+    """A name for the policy's input layout; saved policies are refused for another one."""
+    base = f"sila-obs-v1/{OBS_SIZE}"
+    return base if features == "none" else f"{base}+{features}{_EXTRA[features]}"
+
+
+def reference_features(env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
+    t_next = env.time + env.dt
+    ref_pose, ref_vel = env.motion.sample(t_next)
+    angles = np.asarray(observation[1 : 1 + NUM_JOINTS], dtype=np.float64)
+    return np.concatenate([ref_pose - angles, ref_vel]).astype(np.float32)
+
+
+def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str) -> np.ndarray:
+    if features == "none":
+        return np.asarray(observation, dtype=np.float32)
+    return np.concatenate([np.asarray(observation, dtype=np.float32), reference_features(env, observation)])
+
+
+class FeatureWrapper(gym.ObservationWrapper):
+    """ImitationEnv with the chosen feature set appended to its observations."""
+
+    def __init__(self, env: gym.Env, features: str) -> None:
+        super().__init__(env)
+        self.features = features
+        n = _EXTRA[features]
+        base = env.observation_space
+        assert isinstance(base, gym.spaces.Box)
+        low = np.concatenate([base.low, np.full(n, -np.inf, dtype=np.float32)])
+        high = np.concatenate([base.high, np.full(n, np.inf, dtype=np.float32)])
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+
+    def observation(self, observation: Any) -> np.ndarray:
+        return policy_observation(self.env.unwrapped, observation, self.features)  # type: ignore[arg-type]
