@@ -162,6 +162,9 @@ class ReferenceMotion:
         os.close(fd)
         try:
             pq.write_table(self.to_table(), tmp)
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file normal permissions
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

@@ -166,3 +166,12 @@ def test_nothing_is_written_on_failure(tmp_path: Path) -> None:
         assert list(locked.iterdir()) == []
     finally:
         os.chmod(locked, 0o700)
+
+
+def test_saved_files_get_normal_permissions(tmp_path: Path) -> None:
+    umask = os.umask(0o022)
+    try:
+        path = random_motion(0).save(tmp_path / "m.parquet")
+    finally:
+        os.umask(umask)
+    assert (path.stat().st_mode & 0o777) == 0o644
