@@ -36,11 +36,11 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> Cluster:
     started = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = dict(
-            include_dashboard=False,  # saves memory and a port; optuna-dashboard covers the study
             log_to_driver=False,  # worker stdout (pybullet banners) would garble the progress display
             logging_level=logging.WARNING,
         )
         if address is None:
+            kwargs["include_dashboard"] = False  # saves memory and a port; optuna-dashboard covers the study
             # Workers import the orchestrator; keep each one single-threaded (num_cpus=1 each).
             kwargs["runtime_env"] = {"env_vars": {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}}
             if num_cpus is not None:

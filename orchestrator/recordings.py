@@ -268,7 +268,9 @@ def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np
         URDF_PATH, entity_path_prefix=prefix, frame_prefix=f"{source}/",
         static_transform_entity_path=f"{prefix}/tf_static",
     )
-    tree.log_urdf_to_recording(rec)
+    # What log_urdf_to_recording would log, less the collision shapes: here they repeat the
+    # visuals, and their ~100 static chunks per hand would only slow a viewer's loading.
+    rec.send_chunks(tree.stream().drop(content=f"/{prefix}/{tree.name}/collision_geometries/**"))
     _tint(rec, tree, kinds, HAND_COLORS[source])
     palm = f"{source}/{tree.root_link().name}"
     # The URDF's root frame hangs free; attach it to the scene root, offset to one side.
@@ -308,13 +310,19 @@ def _evaluation_blueprint(terms: Iterable[str]) -> rrb.Blueprint:
             "- /simulated_hand/sila_hand/collision_geometries/**",
         ],
         overrides={f"/{s}_hand/fingertip_trail": trail for s in SOURCES},
+        # Look at the palms (which face -y) from the front and a little from the side, fingers up,
+        # so that flexion (about each joint's x axis, toward -y) reads as bending, not foreshortening.
+        eye_controls=rrb.EyeControls3D(position=(0.26, -0.36, 0.24), look_target=(0.0, 0.0, 0.08), eye_up=(0.0, 0.0, 1.0)),
     )
     per_finger = [
-        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/joints/{finger}", contents="$origin/*/angle/**")
+        # Entity filters have no mid-path wildcard: one rule per joint.
+        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/joints/{finger}",
+                           contents=[f"+ $origin/{kind}/angle/**" for kind in JOINT_KINDS])
         for finger in FINGERS
     ]
     per_finger_velocity = [
-        rrb.TimeSeriesView(name=f"{finger} velocity (rad/s)", origin=f"/joints/{finger}", contents="$origin/*/velocity/**")
+        rrb.TimeSeriesView(name=f"{finger} velocity (rad/s)", origin=f"/joints/{finger}",
+                           contents=[f"+ $origin/{kind}/velocity/**" for kind in JOINT_KINDS])
         for finger in FINGERS
     ]
     rewards = rrb.Tabs(
@@ -399,11 +407,12 @@ def write_evaluation_recording(result: EvaluationResult, path: Path, metadata: d
     with _atomic_recording(path, name, _evaluation_blueprint(trace.term_values)) as rec:
         rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # the hand's fingers point along +z
         _log_metadata(rec, f"SiLa evaluation: {name}", meta)
-        _log_joint_series(rec, result, indexes)
-        _log_rewards(rec, result, indexes)
+        # Hands first: a viewer streaming the file shows the 3D scene before the long series.
         kinds = _visual_geometry_kinds(URDF_PATH)
         _log_hand(rec, "reference", trace.ref_angles, trace.ref_tips, indexes, kinds)
         _log_hand(rec, "simulated", trace.sim_angles, trace.sim_tips, indexes, kinds)
+        _log_joint_series(rec, result, indexes)
+        _log_rewards(rec, result, indexes)
     return path
 
 

@@ -172,8 +172,10 @@ def hyperparameter_section(folder: Path, spec: dict[str, Any], trials: list[dict
     done = sorted([t for t in trials if t["status"] == "complete" and t["objective"] is not None],
                   key=lambda t: -t["objective"])
     header = ["trial", "reward", "+- seeds", "status", *space]
-    text = ["## Hyperparameter search", "", "Objective: the final 2000-step cumulative reward (maximised), mean over "
-            "the trial's seeds.", ""]
+    train = (spec.get("hyperparameter") or {}).get("train") or {}
+    steps = (train.get("overrides") or {}).get("eval_steps", 2000)
+    text = ["## Hyperparameter search", "", f"Objective: the final {steps}-step cumulative reward (maximised), mean "
+            "over the trial's seeds.", ""]
     if done:
         k = min(5, len(done))
         text += ["### Best trials", "", _md_table(header, [[t["trial_id"], t["objective"], t["reward_std"], t["status"],
@@ -199,7 +201,7 @@ def hyperparameter_section(folder: Path, spec: dict[str, Any], trials: list[dict
 
 
 # ---- grid ------------------------------------------------------------------------------------
-def grid_section(folder: Path, trials: list[dict[str, Any]], curves: list[dict[str, Any]]) -> str:
+def grid_section(folder: Path, spec: dict[str, Any], trials: list[dict[str, Any]], curves: list[dict[str, Any]]) -> str:
     done = [t for t in trials if t["status"] == "complete" and t["objective"] is not None]
     letters = sorted({t["letter"] for t in trials if t["letter"]})
     algos = [a for a in ("ppo", "sac") if any(t["algo"] == a for t in trials)]
@@ -212,7 +214,8 @@ def grid_section(folder: Path, trials: list[dict[str, Any]], curves: list[dict[s
             vals = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == algo]
             row.append(f"{np.mean(vals):.1f} ± {np.std(vals):.1f} (n={len(vals)})" if vals else "--")
         rows.append(row)
-    text = ["## Table II: 2000-step cumulative reward per letter", "",
+    steps = (spec.get("grid") or {}).get("eval_steps", 2000)
+    text = [f"## Table II: {steps}-step cumulative reward per letter", "",
             _md_table(["letter", "retargeting", *[f"{a.upper()} mean ± std" for a in algos]], rows)]
     if curves:
         _grid_curves(folder / "grid_curves.png", curves, letters, algos)
@@ -261,7 +264,7 @@ def write_report(folder: Path) -> Path:
     elif kind == "hyperparameter":
         parts.append(hyperparameter_section(folder, spec, trials, curves))
     elif kind == "grid":
-        parts.append(grid_section(folder, trials, curves))
+        parts.append(grid_section(folder, spec, trials, curves))
     parts.append(_failures(trials))
     out = folder / REPORT_FILE
     out.write_text("\n".join(parts).rstrip() + "\n")

@@ -225,8 +225,8 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
         ray_backend.shutdown(cluster)
     rows = store.trials
     best = {}
-    for r in _best_rows(spec, rows, {s.name: s.direction for s in sources}) if spec.kind != "grid" else []:
-        best[r["study"]] = (r["trial_id"], r["objective"])
+    for r in _best_rows(spec, rows, {s.name: s.direction for s in sources}):
+        best[f"{r['letter']}/{r['algo']}" if spec.kind == "grid" else r["study"]] = (r["trial_id"], r["objective"])
     count = {s: sum(1 for r in rows if r["status"] == s) for s in ("complete", "failed", "pruned")}
     return SweepSummary(
         folder=folder,
