@@ -4,7 +4,8 @@
 
 Ray is started once (local, as many CPUs as the largest worker count) and a short warm-up sweep
 runs first, so every measured run finds its workers already started and imported; each measured
-run is a fresh sweep folder. Prints trials/min per worker count and the ratio to 1 worker.
+run is a fresh sweep folder. Prints trials/min per worker count (best of --rounds interleaved
+rounds) and the ratio to 1 worker.
 Numbers on a machine shared with other work are noisy: the ratio is only as good as the idle CPUs.
 """
 
@@ -31,6 +32,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", type=Path, default=REPO / "sweeps" / "pd-quick.yaml")
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--rounds", type=int, default=2, help="interleaved repetitions; the best of each is reported")
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks" / "sweep_scaling.json")
     args = ap.parse_args()
     spec = load_spec(args.spec)
@@ -43,20 +45,25 @@ def main() -> int:
             if warm.pd_tuning is not None:
                 warm = dataclasses.replace(warm, pd_tuning=dataclasses.replace(warm.pd_tuning, trials_per_bound=1, steps=20))
             run_sweep(warm, SweepOptions(out_root=root, quiet=True, recordings="none", max_concurrent=max(args.workers)))
-            for n in args.workers:
-                run = dataclasses.replace(spec, name=f"{spec.name}-w{n}")
-                t0 = time.perf_counter()
-                s = run_sweep(run, SweepOptions(out_root=root, quiet=True, recordings="none", max_concurrent=n))
-                wall = time.perf_counter() - t0
-                results.append({"workers": n, "trials": s.recorded, "failed": s.failed, "wall_s": wall,
-                                "trials_per_min": 60.0 * s.recorded / wall})
+            # Rounds interleave the worker counts, so a burst of load from other work hits both.
+            for rnd in range(args.rounds):
+                for n in args.workers:
+                    run = dataclasses.replace(spec, name=f"{spec.name}-w{n}-r{rnd}")
+                    t0 = time.perf_counter()
+                    s = run_sweep(run, SweepOptions(out_root=root, quiet=True, recordings="none", max_concurrent=n))
+                    wall = time.perf_counter() - t0
+                    results.append({"workers": n, "round": rnd, "trials": s.recorded, "failed": s.failed,
+                                    "wall_s": wall, "trials_per_min": 60.0 * s.recorded / wall})
     finally:
         ray_backend.shutdown(cluster)
-    base = results[0]["trials_per_min"]
-    print(f"sweep scaling: {spec.name} ({args.spec.name}), local Ray, {os.cpu_count()} CPUs on this machine")
-    for r in results:
-        print(f"  {r['workers']} worker(s): {r['trials']} trials in {r['wall_s']:.1f} s = "
-              f"{r['trials_per_min']:.1f} trials/min, ratio {r['trials_per_min'] / base:.2f}x")
+    best = {n: max((r for r in results if r["workers"] == n), key=lambda r: r["trials_per_min"]) for n in args.workers}
+    base = best[args.workers[0]]["trials_per_min"]
+    print(f"sweep scaling: {spec.name} ({args.spec.name}), local Ray, {os.cpu_count()} CPUs on this machine, "
+          f"best of {args.rounds} interleaved round(s)")
+    for n, r in best.items():
+        rounds = ", ".join(f"{x['wall_s']:.1f}" for x in results if x["workers"] == n)
+        print(f"  {n} worker(s): {r['trials']} trials in {r['wall_s']:.1f} s = {r['trials_per_min']:.1f} trials/min, "
+              f"ratio {r['trials_per_min'] / base:.2f}x   (wall per round: {rounds} s)")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"spec": str(args.spec), "results": results}, indent=2))
     return 0

@@ -45,7 +45,9 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> Cluster:
             kwargs["runtime_env"] = {"env_vars": {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}}
             if num_cpus is not None:
                 kwargs["num_cpus"] = num_cpus
-            ray.init(**kwargs)
+            # "local": always a fresh embedded instance; address=None would attach to whatever
+            # cluster `ray start` last left on this machine (even a dead one's stale address file).
+            ray.init(address="local", **kwargs)
         else:
             ray.init(address=address, **kwargs)
         started = True

@@ -124,11 +124,12 @@ class _Scheduler:
             self.in_flight[handle] = (src, req)
             self.by_trial[req.trial_id] = (src, req)
 
-    def _finish(self, handle: Any, submitted: dict[Any, Any]) -> None:
+    def _collect(self, handle: Any, submitted: dict[Any, Any]) -> tuple[Source, TrialRequest, Any, Any]:
         src, req = self.in_flight.pop(handle)
         self.by_trial.pop(req.trial_id, None)
-        started = submitted.pop(handle)
-        res = ray_backend.outcome(handle)
+        return src, req, ray_backend.outcome(handle), submitted.pop(handle)
+
+    def _record(self, src: Source, req: TrialRequest, res: Any, started: Any) -> None:
         values: dict[str, Any] = {**_param_columns(req), "optuna_number": req.optuna_number, "git_commit": self.commit}
         objective: float | None = None
         curve: list[dict[str, Any]] = []
@@ -176,8 +177,16 @@ class _Scheduler:
                 for _, req in self.in_flight.values():
                     running[req.study] = running.get(req.study, 0) + 1
                 self.progress.set_running(running)
-                for handle in ray_backend.wait(list(self.in_flight), self.poll_s):
-                    self._finish(handle, submitted)
+                done = [self._collect(h, submitted) for h in ray_backend.wait(list(self.in_flight), self.poll_s)]
+                if done:
+                    # Give the free workers their next trials before the bookkeeping (Parquet write,
+                    # Optuna tell), so a worker never idles while the driver writes. Safe for resume:
+                    # a trial's row is written before it is told, and the new trials are RUNNING.
+                    self._fill()
+                    for h in self.in_flight:
+                        submitted.setdefault(h, utc_now())
+                for entry in done:
+                    self._record(*entry)
                 self._pruning()
         except KeyboardInterrupt:
             cancelled = len(self.in_flight)
