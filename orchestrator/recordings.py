@@ -3,8 +3,9 @@
 An evaluation recording (`write_evaluation_recording`) holds, on the timelines `step` (control
 step, a sequence) and `sim_time` (simulated seconds, a duration):
 
-    joints/<finger>/<mcp|pip|dip>/angle/{reference,simulated,pd_target}   rad
-    joints/<finger>/<mcp|pip|dip>/velocity/{reference,simulated}         rad/s
+    joints/<finger>/<mcp|pip|dip>/angle/{reference,simulated}      rad
+    joints/<finger>/<mcp|pip|dip>/velocity/{reference,simulated}   rad/s
+    joints/<finger>/<mcp|pip|dip>/pd_target                        rad, the PD target applied
     reward/terms/<term>      each term's value exp(-k eps), in [0, 1], before weighting
     reward/errors/<term>     each term's error eps
     reward/total             the step's reward (weighted sum of the terms, at most 1)
@@ -58,7 +59,7 @@ SOURCE_SHADES: dict[str, tuple[tuple[int, int, int], ...]] = {
     "simulated": ((190, 80, 0), (255, 127, 14), (255, 185, 110)),
 }
 HAND_COLORS: dict[str, tuple[int, int, int]] = {"reference": (120, 165, 220), "simulated": (245, 160, 95)}
-TARGET_COLOR = (140, 140, 140)
+SHADES_TARGET = ((80, 80, 80), (130, 130, 130), (185, 185, 185))
 # Reference hand on the left, simulated on the right; the palm is 0.08 m wide and the thumb
 # sticks out about 0.07 m on +x, so 0.10 m either side keeps them apart.
 HAND_OFFSETS_M: dict[str, tuple[float, float, float]] = {"reference": (-0.10, 0.0, 0.0), "simulated": (0.10, 0.0, 0.0)}
@@ -224,6 +225,12 @@ def joint_entity(joint: str, quantity: str, source: str) -> str:
     return f"joints/{finger}/{kind}/{quantity}/{source}"
 
 
+def pd_target_entity(joint: str) -> str:
+    """e.g. pd_target_entity("index_dip") -> "joints/index/dip/pd_target"."""
+    finger, kind = joint.rsplit("_", 1)
+    return f"joints/{finger}/{kind}/pd_target"
+
+
 def _as_time_columns(steps: np.ndarray, seconds: np.ndarray, step_name: str, time_name: str) -> list[rr.TimeColumn]:
     return [rr.TimeColumn(step_name, sequence=steps), rr.TimeColumn(time_name, duration=seconds)]
 
@@ -325,6 +332,12 @@ def _evaluation_blueprint(terms: Iterable[str]) -> rrb.Blueprint:
                            contents=[f"+ $origin/{kind}/velocity/**" for kind in JOINT_KINDS])
         for finger in FINGERS
     ]
+    per_finger_target = [
+        rrb.TimeSeriesView(name=f"{finger} PD target vs angle (rad)", origin=f"/joints/{finger}",
+                           contents=[r for kind in JOINT_KINDS
+                                     for r in (f"+ $origin/{kind}/pd_target", f"+ $origin/{kind}/angle/simulated")])
+        for finger in FINGERS
+    ]
     rewards = rrb.Tabs(
         rrb.TimeSeriesView(name="Reward terms", origin="/reward/terms"),
         rrb.TimeSeriesView(name="Reward per step", origin="/reward/total"),
@@ -338,6 +351,7 @@ def _evaluation_blueprint(terms: Iterable[str]) -> rrb.Blueprint:
             rrb.Tabs(
                 rrb.Grid(*per_finger, name="Angles: reference vs simulated"),
                 rrb.Grid(*per_finger_velocity, name="Velocities: reference vs simulated"),
+                rrb.Grid(*per_finger_target, name="PD targets vs simulated angles"),
             ),
             column_shares=[2, 3],
         ),
@@ -432,9 +446,9 @@ def _log_joint_series(rec: rr.RecordingStream, result: EvaluationResult, indexes
             entity = joint_entity(joint, quantity, source)
             _style(rec, entity, f"{label} {source}", SOURCE_SHADES[source][shade])
             _series(rec, entity, indexes, values[:, j])
-        # The PD target a controller chose; hidden until switched on in the legend.
-        entity = joint_entity(joint, "angle", "pd_target")
-        _style(rec, entity, f"{label} PD target", TARGET_COLOR, width=1.0, visible=False)
+        # The PD target the controller chose (for a policy, what it actually does).
+        entity = pd_target_entity(joint)
+        _style(rec, entity, f"{label} PD target", SHADES_TARGET[shade], width=1.0)
         _series(rec, entity, indexes, t.targets[:, j])
 
 
@@ -624,6 +638,24 @@ def has_blueprint(path: str | Path) -> bool:
     from rerun.chunk import RrdReader
 
     return bool(RrdReader(str(path)).blueprints())
+
+
+def blueprint_views(path: str | Path) -> list[tuple[str, str, str]]:
+    """The views of a recording's blueprint as (kind, name, origin), e.g. ("3D", "Hands: ...", "/")."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(path))
+    views = []
+    for store in reader.blueprints():
+        for chunk in reader.stream(store=store):
+            batch = chunk.to_record_batch()
+            names = batch.schema.names
+            if "ViewBlueprint:class_identifier" not in names:
+                continue
+            row = {k: batch.column(names.index(f"ViewBlueprint:{k}")).to_pylist()[-1]
+                   for k in ("class_identifier", "display_name", "space_origin") if f"ViewBlueprint:{k}" in names}
+            views.append(tuple((row.get(k) or [""])[0] for k in ("class_identifier", "display_name", "space_origin")))
+    return sorted(views)  # type: ignore[arg-type]
 
 
 def read_scalar_series(path: str | Path, timeline: str = STEP_TIMELINE) -> dict[str, tuple[np.ndarray, np.ndarray]]:

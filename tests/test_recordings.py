@@ -45,7 +45,6 @@ def test_joint_series_equal_the_evaluation(result: EvaluationResult, series: dic
         ("angle", "simulated"): t.sim_angles,
         ("velocity", "reference"): t.ref_velocities,
         ("velocity", "simulated"): t.sim_velocities,
-        ("angle", "pd_target"): t.targets,
     }
     for j, joint in enumerate(JOINT_NAMES):
         for (quantity, source), values in expected.items():
@@ -54,6 +53,7 @@ def test_joint_series_equal_the_evaluation(result: EvaluationResult, series: dic
             np.testing.assert_array_equal(steps, np.arange(1, STEPS + 1))
             # Scalars are float64 in Rerun: the round trip is exact.
             np.testing.assert_array_equal(got, values[:, j], err_msg=entity)
+        np.testing.assert_array_equal(series["/" + recordings.pd_target_entity(joint)][1], t.targets[:, j])
 
 
 def test_reward_series(result: EvaluationResult, series: dict) -> None:
@@ -91,6 +91,20 @@ def test_expected_entities(recording: Path) -> None:
 
 def test_blueprint_present(recording: Path) -> None:
     assert recordings.has_blueprint(recording)
+    views = recordings.blueprint_views(recording)
+    kinds = [v[0] for v in views]
+    assert kinds.count("3D") == 1
+    origins = {(kind, origin) for kind, _, origin in views}
+    for finger in FINGERS:  # a plot per finger (angles, velocities and PD targets)
+        assert ("TimeSeries", f"/joints/{finger}") in origins
+        assert sum(o == f"/joints/{finger}" for _, _, o in views) == 3
+    assert ("TimeSeries", "/reward/terms") in origins
+    assert ("TimeSeries", "/reward/cumulative") in origins
+
+
+def test_no_collision_geometry(recording: Path) -> None:
+    # Only the visuals are logged; the URDF's collision shapes would double the static chunks.
+    assert not any("collision" in e for e in recordings.recording_entities(recording))
 
 
 def test_metadata(result: EvaluationResult, recording: Path) -> None:
@@ -230,6 +244,8 @@ def test_extraction_recording(tmp_path: Path) -> None:
     for name in ("/video/frame", "/video/landmarks", "/video/skeleton", "/world/landmarks", "/world/skeleton", "/metadata"):
         assert name in entities, name
     assert recordings.has_blueprint(path)
+    kinds = {v[0] for v in recordings.blueprint_views(path)}
+    assert {"2D", "3D", "TimeSeries"} <= kinds
     series = recordings.read_scalar_series(path, timeline=recordings.FRAME_TIMELINE)
     for j, joint in enumerate(JOINT_NAMES):
         finger, kind = joint.rsplit("_", 1)
