@@ -49,6 +49,29 @@ def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str
     return np.concatenate([np.asarray(observation, dtype=np.float32), reference_features(env, observation)])
 
 
+class ActionRepeat(gym.Wrapper):
+    """Hold each policy action for `repeat` control steps (a lower policy rate).
+
+    In residual mode only the residual is held: the PD target still follows the reference at
+    the control rate, since ImitationEnv adds the reference at every step. The reward is the
+    mean over the held steps, so it stays in [0, 1] per decision.
+    """
+
+    def __init__(self, env: gym.Env, repeat: int) -> None:
+        super().__init__(env)
+        self.repeat = repeat
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        total, n = 0.0, 0
+        for _ in range(self.repeat):
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            total += float(reward)
+            n += 1
+            if terminated or truncated:
+                break
+        return obs, total / n, terminated, truncated, info
+
+
 class FeatureWrapper(gym.ObservationWrapper):
     """ImitationEnv with the chosen feature set appended to its observations."""
 

@@ -32,6 +32,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from sila_core.env import EnvConfig, ImitationEnv
@@ -41,6 +42,7 @@ from sila_core.hand_model import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
 from sila_core.policy_features import (
     FEATURE_SETS,
+    ActionRepeat,
     FeatureWrapper,
     observation_layout,
     observation_size,
@@ -80,6 +82,15 @@ class TrainConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
     normalize_observations: bool = True
     policy_features: str = "none"  # extra policy inputs, see sila_core.policy_features
+    # Training reward = env reward - reward_offset (scores always use the env reward). Per-step
+    # rewards sit near 0.95, so values are ~19 and action effects are ~0.01 of them; centring
+    # lets SAC's critic spend its capacity on the differences (a constant shift changes no
+    # optimal policy here: episodes end only by time limit, which SB3 bootstraps).
+    reward_offset: float = 0.0
+    # Control steps each policy action is held (1: the authors' 240 Hz policy; DeepMimic
+    # queries its policy at 30 Hz, i.e. 8 here). Steps, budgets and curves count env
+    # (control) steps whatever this is.
+    action_repeat: int = 1
     eval_every: int = 20_000  # env steps (all envs together) between evaluations
     eval_steps: int = 2000
     checkpoint_best: bool = True  # also keep best_model.zip
@@ -89,7 +100,8 @@ class TrainConfig:
             raise ConfigError(f"algo: {self.algo!r}, expected one of {', '.join(ALGOS)}")
         if self.preset not in PRESETS:
             raise ConfigError(f"preset: {self.preset!r}, expected one of {', '.join(PRESETS)}")
-        for name, low in (("total_steps", 0), ("seed", 0), ("n_envs", 1), ("eval_every", 1), ("eval_steps", 1)):
+        for name, low in (("total_steps", 0), ("seed", 0), ("n_envs", 1), ("eval_every", 1), ("eval_steps", 1),
+                          ("action_repeat", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ConfigError(f"{name}: {v!r}, expected an integer >= {low}")
@@ -103,6 +115,8 @@ class TrainConfig:
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
         if self.policy_features not in FEATURE_SETS:
             raise ConfigError(f"policy_features: {self.policy_features!r}, expected one of {', '.join(FEATURE_SETS)}")
+        if isinstance(self.reward_offset, bool) or not isinstance(self.reward_offset, (int, float)) or not np.isfinite(self.reward_offset):
+            raise ConfigError(f"reward_offset: {self.reward_offset!r}, expected a finite number")
         if not isinstance(self.normalize_observations, bool):
             raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
         if not isinstance(self.algo_params, Mapping):
@@ -158,6 +172,8 @@ class TrainConfig:
             "env": self.env.to_dict(),
             "normalize_observations": self.normalize_observations,
             "policy_features": self.policy_features,
+            "reward_offset": self.reward_offset,
+            "action_repeat": self.action_repeat,
             "eval_every": self.eval_every,
             "eval_steps": self.eval_steps,
             "checkpoint_best": self.checkpoint_best,
@@ -250,12 +266,17 @@ class PolicyController:
     def __init__(
         self, model: Any, normalizer: ObsNormalizer | None, env_config: EnvConfig, name: str = "policy",
         features: str = "none",
+        action_repeat: int = 1,
     ) -> None:
         self.model = model
         self.normalizer = normalizer
         self.env_config = env_config
         self.name = name
         self.features = features
+        self.action_repeat = action_repeat
+        self._env: ImitationEnv | None = None
+        self._count = 0
+        self._held = np.zeros(NUM_JOINTS)
 
     def action(self, policy_obs: np.ndarray) -> np.ndarray:
         """The deterministic action for a policy observation (env observation + features)."""
@@ -264,7 +285,12 @@ class PolicyController:
         return np.asarray(action, dtype=np.float64)
 
     def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
-        return env.action_to_targets(self.action(policy_observation(env, observation, self.features)))
+        if env is not self._env:  # a new episode (evaluate() makes a fresh env each time)
+            self._env, self._count = env, 0
+        if self._count % self.action_repeat == 0:
+            self._held = self.action(policy_observation(env, observation, self.features))
+        self._count += 1
+        return env.action_to_targets(self._held)
 
     def __iter__(self):  # noqa: ANN204 - tuple-style unpacking (model, normalizer)
         return iter((self.model, self.normalizer))
@@ -342,7 +368,10 @@ def load_policy(path: str | Path) -> PolicyController:
         raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({NUM_JOINTS},)")
     normalizer = ObsNormalizer.from_dict(meta["normalizer"]) if meta.get("normalizer") else None
     env_config = EnvConfig.from_dict(meta["env"]) if meta.get("env") else EnvConfig()
-    return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}", features=features)
+    return PolicyController(
+        model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}", features=features,
+        action_repeat=int(meta.get("action_repeat", 1)),
+    )
 
 
 def _guess_algo(data: Mapping[str, Any]) -> str | None:
@@ -364,10 +393,14 @@ def evaluate_policy(path: str | Path, motion: ReferenceMotion, steps: int = 2000
 class _EnvFactory:
     """Picklable env constructor for SubprocVecEnv workers."""
 
-    def __init__(self, motion: ReferenceMotion, config: EnvConfig, features: str) -> None:
+    def __init__(
+        self, motion: ReferenceMotion, config: EnvConfig, features: str, reward_offset: float = 0.0, repeat: int = 1
+    ) -> None:
         self.motion = motion
         self.config = config
         self.features = features
+        self.reward_offset = reward_offset
+        self.repeat = repeat
 
     def __call__(self) -> Any:
         import torch
@@ -375,15 +408,23 @@ class _EnvFactory:
 
         torch.set_num_threads(1)  # workers only step physics; never let torch spawn threads there
         env: Any = ImitationEnv(self.motion, self.config)
+        if self.repeat > 1:
+            env = ActionRepeat(env, self.repeat)
         if self.features != "none":
             env = FeatureWrapper(env, self.features)
-        return Monitor(env)
+        env = Monitor(env)  # records the true episode rewards
+        if self.reward_offset:
+            env = gym.wrappers.TransformReward(env, lambda r, b=self.reward_offset: r - b)
+        return env
 
 
 def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    fns = [_EnvFactory(motion, config.env, config.policy_features) for _ in range(config.n_envs)]
+    fns = [
+        _EnvFactory(motion, config.env, config.policy_features, config.reward_offset, config.action_repeat)
+        for _ in range(config.n_envs)
+    ]
     venv = SubprocVecEnv(fns) if config.n_envs > 1 else DummyVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
@@ -497,6 +538,7 @@ def save_policy(model: Any, path: Path, config: TrainConfig, normalizer: ObsNorm
         "algo": config.algo,
         "obs_layout": observation_layout(config.policy_features),
         "policy_features": config.policy_features,
+        "action_repeat": config.action_repeat,
         "env": config.env.to_dict(),
         "normalizer": normalizer.to_dict() if normalizer is not None else None,
         "train_config": config.to_dict(),
@@ -614,7 +656,9 @@ def train(
 
         def do_eval(steps: int) -> CurvePoint:
             t0 = time.perf_counter()
-            ctrl = PolicyController(model, normalizer(), config.env, features=config.policy_features)
+            ctrl = PolicyController(
+                model, normalizer(), config.env, features=config.policy_features, action_repeat=config.action_repeat
+            )
             res = evaluate(ctrl, motion, config.eval_steps, config.env)
             state["eval_seconds"] += time.perf_counter() - t0
             point = CurvePoint(steps, time.perf_counter() - start, res.total, dict(res.term_sums), state["eval_seconds"])
@@ -634,8 +678,8 @@ def train(
 
         class _Callback(BaseCallback):
             def _on_step(self) -> bool:
-                n = self.num_timesteps
-                if bar is not None and n % 500 < config.n_envs:
+                n = self.num_timesteps * config.action_repeat  # env (control) steps
+                if bar is not None and n % 500 < config.n_envs * config.action_repeat:
                     elapsed = time.perf_counter() - start - state["eval_seconds"]
                     bar.update(n, n / max(elapsed, 1e-9))
                 if n >= state["next_eval"] and n < config.total_steps:
@@ -648,9 +692,10 @@ def train(
 
         do_eval(0)
         if not state["pruned"] and config.total_steps > 0:
-            model.learn(total_timesteps=config.total_steps, callback=_Callback(), progress_bar=False)
+            decisions = -(-config.total_steps // config.action_repeat)
+            model.learn(total_timesteps=decisions, callback=_Callback(), progress_bar=False)
             if not state["pruned"]:
-                do_eval(int(model.num_timesteps))
+                do_eval(int(model.num_timesteps) * config.action_repeat)
     except BaseException as exc:
         run_info["status"] = "failed"
         run_info["error"] = f"{type(exc).__name__}: {exc}"

@@ -7,6 +7,7 @@ resolved config round-trips through JSON.
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 from typing import Any
 
 from sila_core.env import EnvConfig
@@ -66,6 +67,11 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "eval_every": 20_000,
         # The NOTES prototype's values: exploration std e^-1.5 = 0.22 of the action unit
         # (0.067 rad at residual_scale 0.3) and a short horizon (gamma 0.95 ~ 20 steps).
+        # Letter A under heavy machine load, deterministic score (retargeting 1906.9):
+        # this preset 1903 / 1909 / 1915 at 40k / 60k / 82k steps. Tried and worse or no
+        # better: lr 1e-3 with n_steps 512 (1477 at 15k); gSDE, log_std -2 (1854 at 20k);
+        # residual 0.1 with 10 epochs (1908 / 1911 at 40k / 60k); 8-step action repeat
+        # (1889 / 1864 / 1856 at 20k / 40k / 60k; with residual 0.1: ~1906 flat to 80k).
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 2048, "batch_size": 256, "n_epochs": 5,
             "log_std_init": -1.5,
@@ -85,16 +91,22 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
+        # Letter A, 2 envs, under heavy machine load (deterministic score at 10k/20k/30k steps;
+        # retargeting 1906.9). SB3 defaults + residual 0.3 + 1/8 updates per step: 1862/1885/1878.
+        # + reference features: 1895/1887. + reward centring and 500-update critic burn-in:
+        # 1900/1892. + residual scale 0.1 and actor at 0.3x the critic's rate: 1907/1905/1905,
+        # the first variant without the early decline (not yet above retargeting at 30k).
         "hidden_sizes": (256, 256),
         "n_envs": 2,
         "normalize_observations": True,
-        "env": _FAST_ENV,
+        "env": replace(_FAST_ENV, residual_scale=0.1),
         "policy_features": "reference",
+        "reward_offset": 1.0,
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
             "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 8,
-            "action_init_gain": 0.01, "log_std_init": -3.0,
+            "action_init_gain": 0.01, "log_std_init": -3.0, "actor_delay_updates": 500, "actor_lr_scale": 0.3,
         },
     },
 }
