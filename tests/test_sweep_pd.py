@@ -71,3 +71,25 @@ def test_failure_is_isolated(ray_local, tmp_path: Path, mode: str, error: str): 
     states = {t.user_attrs["sila_trial_id"]: t.state for t in study.trials}
     assert states["b1-0001"] == TrialState.FAIL  # NaN is told as a failure, never as a value
     assert sum(s == TrialState.COMPLETE for s in states.values()) == 3
+
+
+def test_recordings_all_writes_one_per_trial(ray_local, tmp_path: Path):  # noqa: F811
+    doc = tiny_pd("pd-rec", bounds=[1], trials_per_bound=2, steps=30)
+    run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True, recordings="all"))
+    rows = pq.read_table(tmp_path / "pd-rec" / "trials.parquet").to_pylist()
+    paths = sorted(Path(r["recording_path"]) for r in rows)
+    assert [p.name for p in paths] == ["b1-0000.rrd", "b1-0001.rrd"]
+    assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_progress_counts_best_and_eta():
+    from orchestrator.progress import StudyProgress, SweepProgress
+
+    prog = SweepProgress("s", {"a": StudyProgress("a", 4, "minimize")}, quiet=True)
+    prog.record("a", "complete", 2.0, "t0")
+    prog.record("a", "failed", None, "t1")
+    prog.record("a", "complete", 1.0, "t2")
+    study = prog.studies["a"]
+    assert (study.done, study.failed, study.best, study.best_trial) == (3, 1, 1.0, "t2")
+    assert prog.eta_seconds() is not None and prog.eta_seconds() >= 0
+    assert prog._render().row_count == 1
