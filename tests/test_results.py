@@ -91,3 +91,16 @@ def test_unknown_column_or_status_is_a_programming_error():
         _record("x", status="done")
     with pytest.raises(ValueError, match="unknown trials column"):
         _record("x", bogus=1)
+
+
+def test_sweep_folder_refuses_a_different_spec(tmp_path: Path):
+    from sweep_helpers import spec_of, tiny_pd
+
+    from orchestrator.provenance import prepare_folder
+    from sila_core.errors import ConfigError
+
+    folder = tmp_path / "pd-test"
+    assert prepare_folder(spec_of(tiny_pd()), folder, {}) is False
+    assert prepare_folder(spec_of(tiny_pd()), folder, {}) is True  # same spec: a resume
+    with pytest.raises(ConfigError, match=r"different spec \(pd_tuning.steps differs\)"):
+        prepare_folder(spec_of(tiny_pd(steps=61)), folder, {})
