@@ -188,7 +188,7 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -
         config = TrainConfig.from_preset(algo, tspec.preset, **overrides)
         out_dir = model_dir / f"seed{seed}" if len(seeds) > 1 else model_dir
         # Prune on the first seed's curve only: later seeds have no comparable running value.
-        report = _pruning_callback(ctx, request.trial_id) if k == 0 else None
+        report = _pruning_callback(ctx, request.trial_id, config.total_steps) if k == 0 else None
         result = train(config, motion, out_dir, on_evaluation=report)
         rewards.append(result.final_reward)
         steps += result.steps
@@ -223,12 +223,16 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -
     return TrialOutcome(mean, values, curve_rows, pruned)
 
 
-def _pruning_callback(ctx: TrialContext, trial_id: str) -> Any:
+def _pruning_callback(ctx: TrialContext, trial_id: str, total_steps: int) -> Any:
     if ctx.mailbox is None:
         return None
     mailbox = ctx.mailbox
 
     def on_evaluation(point: Any) -> bool:
+        # The final evaluation is the objective, not an intermediate value: a trial that trained
+        # its whole budget is complete, so it is neither reported nor prunable.
+        if point.steps >= total_steps:
+            return False
         return mailbox.report(trial_id, int(point.steps), float(point.reward))
 
     return on_evaluation

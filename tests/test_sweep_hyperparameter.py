@@ -31,9 +31,9 @@ def test_quick_hyperparameter_sweep_end_to_end(ray_local, tmp_path: Path):  # no
         assert Path(r["model_path"]).is_file()
         assert 0 < r["objective"] <= 40  # a 40-step evaluation scores at most 40
         mine = [c for c in curves.to_pylist() if c["trial_id"] == r["trial_id"]]
-        # Evaluations at 0, 64 and 128 steps; a pruned trial stops early.
-        assert [c["env_steps"] for c in mine][: 1] == [0]
-        assert len(mine) == 3 or r["status"] == "pruned"
+        # Evaluations at 0, 64 and 128 steps; the pruner decides at 0 and 64 (128 is the objective).
+        assert [c["env_steps"] for c in mine][:1] == [0]
+        assert len(mine) == 3 if r["status"] == "complete" else len(mine) in (1, 2)  # pruned: stopped early
         assert mine[-1]["reward"] == r["objective"]
     # Intermediate evaluations reached Optuna through the mailbox (what pruning decides on).
     study = optuna.load_study(study_name="hp-e2e/ppo", storage=f"sqlite:///{folder / 'study.db'}")
