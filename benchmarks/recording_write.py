@@ -3,8 +3,10 @@
     .venv/bin/python benchmarks/recording_write.py [--steps 2000] [--repeats 3] [--out DIR]
 
 Prints the evaluation time (the baseline), the best and median write time over the repeats
-(the first write, which also pays Rerun's one-off start-up, is reported separately), the file
-size, and the write/evaluation ratio.
+(the first write in the process, which also pays one-off lazy imports inside rerun, is reported
+separately), the file size, and the write/evaluation ratio. The motion is the shipped letter A,
+loaded from Parquet as `sila-orchestrate evaluate` does (that load already imports pandas, which
+pyarrow otherwise imports on the first numpy conversion and would be charged to the first write).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from pathlib import Path
 from orchestrator.recordings import evaluation_metadata, write_evaluation_recording
 from sila_core.env import EnvConfig
 from sila_core.evaluation import evaluate_retargeting
-from sila_core.motion import random_motion
+from sila_core.motion import load_motion, shipped_motion_path
 
 
 def main() -> None:
@@ -30,7 +32,7 @@ def main() -> None:
 
     config = EnvConfig()
     t0 = time.perf_counter()
-    result = evaluate_retargeting(random_motion(0), steps=args.steps, env_config=config)
+    result = evaluate_retargeting(load_motion(shipped_motion_path("A")), steps=args.steps, env_config=config)
     eval_s = time.perf_counter() - t0
     meta = evaluation_metadata(result, algorithm="retargeting", seed=0, env_config=config)
 
@@ -45,7 +47,7 @@ def main() -> None:
         size = path.stat().st_size
     first, rest = times[0], times[1:] or times
     best, median = min(rest), statistics.median(rest)
-    print(f"evaluation ({args.steps} steps, retargeting): {eval_s:.3f} s")
+    print(f"evaluation ({args.steps} steps, retargeting on A): {eval_s:.3f} s")
     print(f"recording write: first {first:.3f} s, then best {best:.3f} s, median {median:.3f} s over {len(rest)}")
     print(f"recording size: {size} bytes ({size / 1e6:.2f} MB, {size / args.steps:.0f} bytes/step)")
     print(f"write / evaluation: {median / eval_s:.2f}")
