@@ -108,7 +108,7 @@ def check_recording_path(path: str | Path) -> Path:
         with tempfile.NamedTemporaryFile(dir=parent, prefix=f".{path.name}.", suffix=".check"):
             pass
     except OSError as exc:
-        raise SiLaError(f"recording path {path}: folder {parent} is not writable ({exc.strerror or exc})") from None
+        raise SiLaError(f"recording path {path}: cannot write a file in {parent} ({exc.strerror or exc})") from None
     if path.exists() and not os.access(path, os.W_OK):
         raise SiLaError(f"recording path {path}: the existing file is not writable")
     return path
