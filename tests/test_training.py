@@ -1,0 +1,259 @@
+"""Learning (issue 3): TrainConfig, train(), saved policies, and the train/evaluate CLI.
+
+Budgets are tiny (one env, small nets, short evaluations) so the file runs in a few minutes
+on two cores. Every training here uses the shipped letter A (1.2 s of motion).
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from orchestrator.cli import main
+from sila_core.errors import ConfigError, PolicyError
+from sila_core.evaluation import evaluate
+from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
+from sila_core.training import (
+    MODEL_FILE,
+    PolicyController,
+    TrainConfig,
+    evaluate_policy,
+    load_policy,
+    read_curve,
+    train,
+)
+
+MOTION_PATH = shipped_motion_path("A")
+
+
+@pytest.fixture(scope="module")
+def motion():
+    return load_motion(MOTION_PATH)
+
+
+def tiny(algo: str = "ppo", **over) -> TrainConfig:
+    """A few-seconds configuration: one env, 32/32 MLP, 200-step evaluations."""
+    params = {"n_steps": 256, "batch_size": 64, "n_epochs": 2} if algo == "ppo" else {
+        "learning_starts": 100, "batch_size": 64, "train_freq": 16, "gradient_steps": 2, "buffer_size": 10_000}
+    params.update(over.pop("algo_params", {}))
+    base = {"total_steps": 1024, "n_envs": 1, "eval_every": 512, "eval_steps": 200, "hidden_sizes": (32, 32),
+            "env": {"episode_steps": 200}}
+    base.update(over)
+    return TrainConfig.from_preset(algo, "fast", algo_params=params, **base)
+
+
+# ---- config ------------------------------------------------------------------------------
+def test_presets_resolve_and_paper_is_the_authors_formulation() -> None:
+    paper = TrainConfig.from_preset("ppo", "paper")
+    assert paper.env.action_mode == "absolute" and paper.env.random_start and paper.env.termination_pose_error is None
+    assert paper.hidden_sizes == (1024, 512) and paper.env.episode_steps == 2000
+    p = paper.algo_params
+    assert (p["learning_rate"], p["gamma"], p["n_steps"], p["batch_size"], p["n_epochs"]) == (3e-6, 0.95, 4096, 256, 3)
+    fast = TrainConfig.from_preset("ppo")
+    assert fast.preset == "fast" and fast.env.action_mode == "residual"
+    sac = TrainConfig.from_preset("sac")
+    assert sac.algo == "sac" and sac.algo_params["train_freq"] >= 1
+
+
+def test_config_round_trips_through_json() -> None:
+    cfg = TrainConfig.from_preset("sac", "fast", seed=3, algo_params={"learning_rate": 1e-4}, env={"sim": {"kp": 0.3}})
+    again = TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert again == cfg
+    assert again.algo_params["learning_rate"] == 1e-4 and again.env.sim.kp == 0.3
+    assert again.algo_params["gamma"] == cfg.algo_params["gamma"]  # merged, not replaced
+
+
+@pytest.mark.parametrize(
+    ("call", "words"),
+    [
+        (lambda: TrainConfig.from_preset("dqn"), ["algo", "'dqn'", "ppo, sac"]),
+        (lambda: TrainConfig.from_preset("ppo", "slow"), ["preset", "'slow'", "fast, paper"]),
+        (lambda: TrainConfig.from_preset("ppo", total_steps=-1), ["total_steps", "-1", ">= 0"]),
+        (lambda: TrainConfig.from_preset("ppo", n_envs=0), ["n_envs", ">= 1"]),
+        (lambda: TrainConfig.from_preset("ppo", hidden_sizes=()), ["hidden_sizes", "positive integers"]),
+        (lambda: TrainConfig.from_preset("ppo", algo_params={"n_stepz": 5}), ["n_stepz", "expected some of"]),
+        (lambda: TrainConfig.from_preset("ppo", algo_params={"train_freq": 5}), ["train_freq", "ppo"]),
+        (lambda: TrainConfig.from_preset("ppo", algo_params={"learning_rate": -1}), ["learning_rate", "positive"]),
+        (lambda: TrainConfig.from_preset("ppo", bogus=1), ["bogus", "unknown"]),
+        (lambda: TrainConfig.from_preset("ppo", env={"action_mode": "x"}), ["action_mode", "absolute, residual"]),
+        (lambda: TrainConfig.from_preset("ppo", eval_steps=5000), ["eval_steps", "2000"]),
+    ],
+)
+def test_config_validation_errors_are_clear_one_liners(call, words) -> None:
+    with pytest.raises(ConfigError) as info:
+        call()
+    msg = str(info.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg, msg
+
+
+# ---- training ----------------------------------------------------------------------------
+def test_same_seed_gives_identical_curves(motion) -> None:
+    for algo in ("ppo", "sac"):
+        cfg = tiny(algo, total_steps=512, eval_every=256, eval_steps=100)
+        a, b = train(cfg, motion), train(cfg, motion)
+        assert [(c.steps, c.reward, c.term_sums) for c in a.curve] == [(c.steps, c.reward, c.term_sums) for c in b.curve]
+        assert len(a.curve) >= 3
+        if algo == "ppo":
+            c = train(TrainConfig.from_dict({**cfg.to_dict(), "seed": 1}), motion)
+            assert [p.reward for p in c.curve[1:]] != [p.reward for p in a.curve[1:]]  # the seed matters
+
+
+def test_save_load_evaluate_gives_the_identical_score(motion, tmp_path: Path) -> None:
+    from stable_baselines3 import PPO
+
+    cfg = tiny(total_steps=512, eval_every=10_000)
+    result = train(cfg, motion, tmp_path)
+    assert result.model_path == tmp_path / MODEL_FILE and result.model_path.is_file()
+    assert evaluate_policy(result.model_path, motion, cfg.eval_steps).total == result.final_reward
+    model, normalizer = load_policy(result.model_path)
+    assert normalizer is not None and normalizer.mean.shape == (151 + 30,)  # + reference features
+    PPO.load(result.model_path)  # a plain SB3 zip
+    curve = read_curve(tmp_path / "curve.parquet")
+    assert [c.reward for c in curve] == [c.reward for c in result.curve]
+    assert TrainConfig.from_dict(json.loads((tmp_path / "config.json").read_text())) == cfg
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["seed"] == cfg.seed and run["status"] == "finished" and "git_commit" in run
+
+
+def test_a_short_training_beats_the_zero_action_policy() -> None:
+    """Learning works: PPO improves on the zero-action policy within 10k steps.
+
+    Absolute actions (action 0 holds every joint at 1 rad) on a held pose 0.25 rad away, a
+    task where the reward has a slope to climb (on the letters, absolute-mode rewards are
+    flat near the zero action and 20k steps change nothing: measured 154.8 -> 154.6 over
+    500 steps; in residual mode the zero action is retargeting itself). Measured with this
+    exact config (seed 0): zero action 102.3 of 200, trained 105.3 at 5k steps, 143.8 at
+    10k. The margin of 20 is half the measured gain, so a training that does not learn fails.
+    """
+    motion = ReferenceMotion("hold", np.full((2, 15), 1.25), 0.5)
+    cfg = TrainConfig.from_preset(
+        "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32),
+        env={"action_mode": "absolute", "episode_steps": 200}, policy_features="none",
+        algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},
+    )
+
+    class Zero:
+        def targets(self, env, obs):
+            return env.action_to_targets(np.zeros(15))
+
+    zero = evaluate(Zero(), motion, cfg.eval_steps, cfg.env).total
+    result = train(cfg, motion)
+    assert abs(result.curve[0].reward - zero) < 2.0  # the untrained policy acts ~0
+    assert result.final_reward > zero + 20.0, (zero, [c.reward for c in result.curve])
+
+
+def test_action_repeat_holds_the_policy_action(motion) -> None:
+    cfg = tiny(total_steps=256, eval_every=10_000, action_repeat=4)
+    result = train(cfg, motion)
+    assert result.steps >= 256 and result.steps % 4 == 0
+
+    class Count:
+        calls = 0
+
+        def predict(self, obs, deterministic=True):
+            Count.calls += 1
+            return np.zeros(15, dtype=np.float32), None
+
+    ctrl = PolicyController(Count(), None, cfg.env, features=cfg.policy_features, action_repeat=4)
+    evaluate(ctrl, motion, 20, cfg.env)
+    assert Count.calls == 5
+
+
+def test_a_crash_leaves_the_last_checkpoint_and_the_curve_so_far(motion, tmp_path: Path) -> None:
+    calls = []
+
+    def crash(point) -> bool:
+        calls.append(point)
+        if len(calls) == 2:
+            raise RuntimeError("simulated crash")
+        return False
+
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(tiny(total_steps=2048), motion, tmp_path, on_evaluation=crash)
+    table = pq.read_table(tmp_path / "curve.parquet")
+    assert table.num_rows == 2 and table.column("steps").to_pylist() == [0, calls[1].steps]
+    assert load_policy(tmp_path / MODEL_FILE).model.num_timesteps == calls[1].steps
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["status"] == "failed" and "simulated crash" in run["error"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp files left
+
+
+def test_on_evaluation_true_prunes(motion) -> None:
+    result = train(tiny(total_steps=4096), motion, on_evaluation=lambda p: p.steps > 0)
+    assert result.pruned and len(result.curve) == 2 and result.steps < 4096
+
+
+# ---- bad policies ------------------------------------------------------------------------
+def test_load_policy_refuses_what_is_not_a_sila_policy(tmp_path: Path) -> None:
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    with pytest.raises(PolicyError, match="no such file"):
+        load_policy(tmp_path / "missing.zip")
+    (tmp_path / "text.zip").write_text("hello")
+    with pytest.raises(PolicyError, match="not a zip archive"):
+        load_policy(tmp_path / "text.zip")
+    with zipfile.ZipFile(tmp_path / "other.zip", "w") as zf:
+        zf.writestr("readme.txt", "x")
+    with pytest.raises(PolicyError, match="expected an SB3 policy"):
+        load_policy(tmp_path / "other.zip")
+    PPO("MlpPolicy", gym.make("Pendulum-v1"), n_steps=64, device="cpu").save(tmp_path / "pendulum.zip")
+    with pytest.raises(PolicyError, match=r"observations of shape \(3,\), expected \(151,\)") as info:
+        load_policy(tmp_path / "pendulum.zip")
+    assert "\n" not in str(info.value)
+
+
+def test_load_policy_refuses_another_observation_layout(motion, tmp_path: Path) -> None:
+    result = train(tiny(total_steps=0), motion, tmp_path)
+    src, dst = result.model_path, tmp_path / "relabelled.zip"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.namelist():
+            data = zin.read(item)
+            if item == "sila_policy.json":
+                meta = json.loads(data)
+                meta["obs_layout"] = "sila-obs-v0/120"
+                data = json.dumps(meta).encode()
+            zout.writestr(item, data)
+    with pytest.raises(PolicyError, match="observation layout sila-obs-v0/120, expected sila-obs-v1/151"):
+        load_policy(dst)
+
+
+# ---- CLI ---------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["train", str(MOTION_PATH), "--algo", "dqn", "--out", "{tmp}"],
+        ["train", str(MOTION_PATH), "--preset", "slow", "--out", "{tmp}"],
+        ["train", str(MOTION_PATH), "--steps", "-5", "--out", "{tmp}"],
+        ["train", "{tmp}/missing.txt", "--out", "{tmp}/run"],
+        ["train", str(MOTION_PATH), "--hidden", "big", "--out", "{tmp}"],
+        ["evaluate", "--policy", "{tmp}/missing.zip", str(MOTION_PATH)],
+        ["evaluate", "--policy", str(MOTION_PATH), str(MOTION_PATH)],
+    ],
+)
+def test_cli_bad_input_exits_2_with_one_line(argv, tmp_path: Path, capsys) -> None:
+    assert main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "error:" in err, err
+
+
+def test_cli_train_then_evaluate_policy(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "run"
+    argv = ["train", str(MOTION_PATH), "--steps", "256", "--n-envs", "1", "--hidden", "16,16", "--seed", "4",
+            "--set", "n_steps=128", "--set", "batch_size=64", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    for name in ("model.zip", "best_model.zip", "config.json", "run.json", "curve.parquet"):
+        assert (out / name).is_file(), name
+    assert json.loads((out / "config.json").read_text())["algo_params"]["n_steps"] == 128
+    assert json.loads((out / "run.json").read_text())["seed"] == 4
+    final = read_curve(out / "curve.parquet")[-1].reward
+    capsys.readouterr()
+    assert main(["evaluate", "--policy", str(out / "model.zip"), str(MOTION_PATH), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["total"] == pytest.approx(final, abs=1e-9)
