@@ -229,9 +229,11 @@ def _pruning_callback(ctx: TrialContext, trial_id: str, total_steps: int) -> Any
     mailbox = ctx.mailbox
 
     def on_evaluation(point: Any) -> bool:
-        # The final evaluation is the objective, not an intermediate value: a trial that trained
-        # its whole budget is complete, so it is neither reported nor prunable.
-        if point.steps >= total_steps:
+        # Only evaluations strictly inside the budget are intermediate values:
+        # - step 0 scores the untrained policy, the same for every trial of a seed; Optuna's median
+        #   pruner compares a trial's BEST value so far, so reporting it would stop all pruning;
+        # - the final evaluation is the objective: a trial that trained its whole budget is complete.
+        if point.steps <= 0 or point.steps >= total_steps:
             return False
         return mailbox.report(trial_id, int(point.steps), float(point.reward))
 

@@ -31,15 +31,15 @@ def test_quick_hyperparameter_sweep_end_to_end(ray_local, tmp_path: Path):  # no
         assert Path(r["model_path"]).is_file()
         assert 0 < r["objective"] <= 40  # a 40-step evaluation scores at most 40
         mine = [c for c in curves.to_pylist() if c["trial_id"] == r["trial_id"]]
-        # Evaluations at 0, 64 and 128 steps; the pruner decides at 0 and 64 (128 is the objective).
+        # Evaluations at 0, 64 and 128 steps; the pruner decides at 64 only.
         assert [c["env_steps"] for c in mine][:1] == [0]
-        assert len(mine) == 3 if r["status"] == "complete" else len(mine) in (1, 2)  # pruned: stopped early
+        assert len(mine) == (3 if r["status"] == "complete" else 2)  # pruned: stopped at 64
         assert mine[-1]["reward"] == r["objective"]
     # Intermediate evaluations reached Optuna through the mailbox (what pruning decides on).
     study = optuna.load_study(study_name="hp-e2e/ppo", storage=f"sqlite:///{folder / 'study.db'}")
     for t in study.trials:
         assert t.state in (TrialState.COMPLETE, TrialState.PRUNED)
-        assert sorted(t.intermediate_values)[:2] == [0, 64]
+        assert sorted(t.intermediate_values) == [64]  # not 0 (untrained) nor 128 (the objective)
 
 
 def test_several_seeds_per_trial(ray_local, tmp_path: Path):  # noqa: F811
