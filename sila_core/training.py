@@ -590,6 +590,7 @@ class _Progress:
             TextColumn("reward {task.fields[reward]}"), TextColumn("{task.fields[sps]} steps/s"),
             TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), transient=False,
         )
+        self._total = total
         self._task = self._bar.add_task(label, total=total, reward="-", sps="-")
         self._bar.start()
 
@@ -597,7 +598,8 @@ class _Progress:
         fields_: dict[str, Any] = {"sps": f"{sps:.0f}"}
         if reward is not None:
             fields_["reward"] = f"{reward:.1f}"
-        self._bar.update(self._task, completed=steps, **fields_)
+        # PPO rolls out whole n_steps batches, so the last one can pass the budget a little.
+        self._bar.update(self._task, completed=min(steps, self._total), **fields_)
 
     def close(self) -> None:
         self._bar.stop()

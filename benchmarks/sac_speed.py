@@ -1,0 +1,63 @@
+"""SAC training speed: SB3's defaults at the paper's 1024/512 MLP against the `fast` preset.
+
+Env steps/s of `model.learn` after the warm-up (learning_starts), both measured in this one
+process back to back, so machine load affects them alike (rounds alternate; best round counts).
+
+    python benchmarks/sac_speed.py [--seconds 60] [--rounds 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from sila_core.motion import load_motion, shipped_motion_path
+from sila_core.training import TrainConfig, _build_model, _make_vec_env
+
+
+def variants() -> dict[str, TrainConfig]:
+    defaults = TrainConfig.from_preset("sac", "fast", hidden_sizes=(1024, 512), reward_offset=0.0, algo_params={
+        "train_freq": 1, "gradient_steps": 1, "batch_size": 256, "learning_starts": 1000,
+        "actor_delay_updates": 0, "actor_lr_scale": 1.0})
+    return {
+        "SB3 defaults, 1024/512, 2 envs": defaults,
+        "fast preset (256/256, train_freq 32, gradient_steps 8), 2 envs": TrainConfig.from_preset("sac", "fast"),
+    }
+
+
+def measure(config: TrainConfig, seconds: float) -> float:
+    import torch
+
+    torch.set_num_threads(1)
+    motion = load_motion(shipped_motion_path("A"))
+    venv = _make_vec_env(config, motion)
+    try:
+        model = _build_model(config, venv)
+        model.learn(int(config.algo_params["learning_starts"]) + 256)
+        done, t0 = 0, time.perf_counter()
+        chunk = 512
+        while time.perf_counter() - t0 < seconds:
+            model.learn(chunk, reset_num_timesteps=False)
+            done += chunk
+        return done / (time.perf_counter() - t0)
+    finally:
+        venv.close()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--rounds", type=int, default=2)
+    args = ap.parse_args()
+    best: dict[str, float] = {}
+    for _ in range(args.rounds):
+        for name, cfg in variants().items():
+            best[name] = max(best.get(name, 0.0), measure(cfg, args.seconds))
+            print(f"{name}: {best[name]:.0f} env steps/s", flush=True)
+    print()
+    for name, sps in best.items():
+        print(f"| {name} | {sps:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
