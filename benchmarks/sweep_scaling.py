@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import pyarrow.parquet as pq
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
@@ -52,8 +54,13 @@ def main() -> int:
                     t0 = time.perf_counter()
                     s = run_sweep(run, SweepOptions(out_root=root, quiet=True, recordings="none", max_concurrent=n))
                     wall = time.perf_counter() - t0
+                    durations = pq.read_table(s.folder / "trials.parquet", columns=["duration_s"]).column(0).to_pylist()
                     results.append({"workers": n, "round": rnd, "trials": s.recorded, "failed": s.failed,
-                                    "wall_s": wall, "trials_per_min": 60.0 * s.recorded / wall})
+                                    "wall_s": wall, "trials_per_min": 60.0 * s.recorded / wall,
+                                    "mean_trial_s": sum(durations) / len(durations),
+                                    # Share of the wall time the workers spent inside trials: what the
+                                    # orchestrator loses to scheduling is 1 - busy.
+                                    "busy": sum(durations) / (wall * n)})
     finally:
         ray_backend.shutdown(cluster)
     best = {n: max((r for r in results if r["workers"] == n), key=lambda r: r["trials_per_min"]) for n in args.workers}
@@ -63,7 +70,13 @@ def main() -> int:
     for n, r in best.items():
         rounds = ", ".join(f"{x['wall_s']:.1f}" for x in results if x["workers"] == n)
         print(f"  {n} worker(s): {r['trials']} trials in {r['wall_s']:.1f} s = {r['trials_per_min']:.1f} trials/min, "
-              f"ratio {r['trials_per_min'] / base:.2f}x   (wall per round: {rounds} s)")
+              f"ratio {r['trials_per_min'] / base:.2f}x   (wall per round: {rounds} s; mean trial "
+              f"{r['mean_trial_s']:.2f} s; workers busy {100 * r['busy']:.0f}%)")
+    one, many = best[args.workers[0]], best[args.workers[-1]]
+    # If trials themselves slow down with more workers, the CPU (not the scheduler) is the limit.
+    print(f"  mean trial time x{many['mean_trial_s'] / one['mean_trial_s']:.2f} from {args.workers[0]} to "
+          f"{args.workers[-1]} workers: the scaling the CPUs allowed was "
+          f"{args.workers[-1] / args.workers[0] * one['mean_trial_s'] / many['mean_trial_s']:.2f}x")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"spec": str(args.spec), "results": results}, indent=2))
     return 0
