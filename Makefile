@@ -21,8 +21,11 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/pip install -q --no-deps mediapipe==0.10.14
 	touch $(STAMP)
 
+# The main job: a quick PD-tuning sweep on embedded Ray (about a minute on 2 cores), then its report.
+# Run it again and it resumes: finished trials are kept, not run again.
 demo: $(STAMP)
-	$(BIN)/sila-orchestrate evaluate sila_core/motions/A.parquet
+	$(BIN)/sila-orchestrate sweep $(DEMO_SPEC)
+	$(BIN)/sila-orchestrate report artifacts/$(basename $(notdir $(DEMO_SPEC)))
 
 test: $(STAMP)
 	$(BIN)/ruff check sila_core orchestrator tests benchmarks
