@@ -93,3 +93,16 @@ def test_progress_counts_best_and_eta():
     assert (study.done, study.failed, study.best, study.best_trial) == (3, 1, 1.0, "t2")
     assert prog.eta_seconds() is not None and prog.eta_seconds() >= 0
     assert prog._render().row_count == 1
+
+
+def test_recordings_best_writes_one_per_sub_sweep(ray_local, tmp_path: Path):  # noqa: F811
+    doc = tiny_pd("pd-best", bounds=[10, 1], trials_per_bound=2, steps=30)
+    run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True, recordings="best"))
+    rows = pq.read_table(tmp_path / "pd-best" / "trials.parquet").to_pylist()
+    recorded = [r for r in rows if r["recording_path"]]
+    assert sorted(r["study"] for r in recorded) == ["bound-1", "bound-10"]
+    for r in recorded:  # the recorded trial is the best (lowest error) of its sub-sweep
+        best = min((x for x in rows if x["study"] == r["study"]), key=lambda x: x["objective"])
+        assert r["trial_id"] == best["trial_id"]
+        assert Path(r["recording_path"]).stat().st_size > 0
+    assert len(list((tmp_path / "pd-best" / "recordings").glob("*.rrd"))) == 2
