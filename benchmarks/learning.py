@@ -35,7 +35,8 @@ EARLY_SECONDS = 120.0  # the issue's "beat retargeting within 2 minutes"
 
 
 def first_reaching(curve: list[CurvePoint], level: float) -> CurvePoint | None:
-    return next((c for c in curve if c.reward > level), None)
+    # Step 0 is the untrained policy, which in residual mode is retargeting up to rounding.
+    return next((c for c in curve if c.steps > 0 and c.reward > level), None)
 
 
 def score_at(curve: list[CurvePoint], seconds: float) -> float:
@@ -51,7 +52,10 @@ def run_one(letter: str, algo: str, seed: int, motion, retarget: float, args: ar
     )
     # Stop at the first evaluation past the wall-clock budget.
     result = train(config, motion, out / f"{letter}-{algo}-s{seed}", on_evaluation=lambda p: p.wall_seconds >= budget)
-    curve = result.curve
+    return summarise(letter, algo, seed, result.curve, retarget)
+
+
+def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarget: float) -> tuple[dict, list[dict]]:
     half = retarget + 0.5 * (2000.0 - retarget)
     beat, closed = first_reaching(curve, retarget), first_reaching(curve, half)
     last = curve[-1]
@@ -142,7 +146,12 @@ def main() -> None:
     ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
     ap.add_argument("--motion-dir", type=Path, default=DEFAULT_MOTIONS)
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks")
+    ap.add_argument("--retabulate", action="store_true",
+                    help="rebuild and print the table from the Parquet files in --out, training nothing")
     args = ap.parse_args()
+    if args.retabulate:
+        retabulate(args)
+        return
 
     args.out.mkdir(parents=True, exist_ok=True)
     run_dir = args.out / "learning_runs"
@@ -168,6 +177,23 @@ def main() -> None:
     print(f"\nfast preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.n_envs} envs; total {time.perf_counter() - t0:.0f} s\n")
     print_table(rows, args.algos, args.minutes)
+
+
+def retabulate(args: argparse.Namespace) -> None:
+    old = pq.read_table(args.out / "learning_runs.parquet").to_pylist()
+    rows = pq.read_table(args.out / "learning_curves.parquet").to_pylist()
+    runs = []
+    for r in old:
+        pts = [CurvePoint(c["steps"], c["wall_seconds"], c["reward"], {}) for c in rows
+               if (c["letter"], c["algo"], c["seed"]) == (r["letter"], r["algo"], r["seed"])]
+        row, _ = summarise(r["letter"], r["algo"], r["seed"], pts, r["retargeting"])
+        row["steps_per_s"] = r["steps_per_s"]  # needs the eval seconds, which only the run row kept
+        runs.append(row)
+    algos = [a for a in args.algos if any(r["algo"] == a for r in runs)]
+    table = table_rows(runs, algos)
+    pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
+    pq.write_table(pa.Table.from_pylist(table), args.out / "learning_table.parquet")
+    print_table(table, algos, args.minutes)  # pass the --minutes the runs had
 
 
 if __name__ == "__main__":
