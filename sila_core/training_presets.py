@@ -105,7 +105,10 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
-            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 8,
+            # One gradient step per 16 transitions (2 envs x 32 steps, 4 updates): 343 env steps/s
+            # at low machine load against 221 with 8 updates and 19 for SB3's defaults at
+            # 1024/512 (benchmarks/sac_speed.py); the figures above were measured with 8.
+            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 4,
             "action_init_gain": 0.01, "log_std_init": -3.0, "actor_delay_updates": 500, "actor_lr_scale": 0.3,
         },
     },
