@@ -456,6 +456,10 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     actor_lr_scale = float(params.pop("actor_lr_scale", 1.0))
     klass = _residual_sac_class() if config.algo == "sac" else _algo_class(config.algo)
     model = klass("MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
+    # A logger with no outputs: SB3's default creates an empty SB3-<date> folder in /tmp per learn().
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(folder=None, output_formats=[]))
     if config.algo == "sac":
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
     with torch.no_grad():
