@@ -1,0 +1,39 @@
+"""A grid sweep (the Table II experiment) end to end on local Ray, with tiny budgets."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pyarrow.parquet as pq
+from sweep_helpers import ray_local, spec_of  # noqa: F401  (ray_local is a fixture)
+
+from orchestrator.results import TRIALS_SCHEMA
+from orchestrator.sweep import SweepOptions, run_sweep
+
+TINY_TRAIN = {"preset": "fast", "total_steps": 128, "eval_every": 64, "n_envs": 1, "hidden_sizes": [16]}
+
+
+def test_grid_runs_every_cell_plus_retargeting(ray_local, tmp_path: Path):  # noqa: F811
+    doc = {
+        "name": "grid-e2e", "kind": "grid", "seed": 0,
+        "execution": {"num_cpus_per_trial": 1, "max_concurrent": 2}, "recordings": "none",
+        "grid": {
+            "letters": ["A", "B"], "motions": "shipped", "seeds": [0, 1], "algos": ["ppo"],
+            "retargeting": True, "eval_steps": 40,
+            "train": {"ppo": {**TINY_TRAIN, "algo_params": {"n_steps": 64, "batch_size": 32, "n_epochs": 1}}},
+        },
+    }
+    summary = run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
+    trials = pq.read_table(tmp_path / "grid-e2e" / "trials.parquet")
+    assert trials.schema.equals(TRIALS_SCHEMA, check_metadata=False)
+    rows = trials.to_pylist()
+    # 2 letters x 2 seeds x 1 algorithm, plus one retargeting row per letter.
+    assert summary.recorded == len(rows) == 6 and summary.failed == 0
+    cells = sorted((r["letter"], r["algo"], r["seed"]) for r in rows if r["algo"] == "ppo")
+    assert cells == [("A", "ppo", 0), ("A", "ppo", 1), ("B", "ppo", 0), ("B", "ppo", 1)]
+    assert sorted(r["letter"] for r in rows if r["algo"] == "retargeting") == ["A", "B"]
+    for r in rows:
+        assert r["status"] == "complete" and 0 < r["objective"] <= 40  # all scored over the same 40 steps
+    # No sampler: running the same grid again finds every cell done.
+    again = run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
+    assert again.ran_now == 0 and again.recorded == 6
