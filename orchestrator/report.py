@@ -132,6 +132,15 @@ def pd_section(folder: Path, trials: list[dict[str, Any]]) -> str:
 
 
 # ---- hyperparameter --------------------------------------------------------------------------
+def _mean_std_by_step(pts: list[tuple[int, float]]) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """(steps, rewards) points of several runs -> per-step mean and std, and the most runs at a step."""
+    steps = np.array(sorted({p[0] for p in pts}))
+    vals = [[r for s, r in pts if s == st] for st in steps]
+    mean = np.array([np.mean(v) for v in vals])
+    std = np.array([np.std(v) for v in vals])
+    return steps, mean, std, max(len(v) for v in vals)
+
+
 def _curves_figure(path: Path, curves: list[dict[str, Any]], groups: dict[str, list[str]], title: str) -> None:
     """One panel per group; each group's trials (or seeds) as mean +- std over evaluations."""
     plt = _plt()
@@ -144,12 +153,9 @@ def _curves_figure(path: Path, curves: list[dict[str, Any]], groups: dict[str, l
             pts = sorted((c["env_steps"], c["reward"]) for c in curves if c["_group"] == label)
             if not pts:
                 continue
-            steps = np.array(sorted({p[0] for p in pts}))
-            vals = [[r for s, r in pts if s == st] for st in steps]
-            mean = np.array([np.mean(v) for v in vals])
-            std = np.array([np.std(v) for v in vals])
+            steps, mean, std, runs = _mean_std_by_step(pts)
             ax.plot(steps, mean, label=label)
-            if any(len(v) > 1 for v in vals):
+            if runs > 1:
                 ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
         ax.set_title(name)
         ax.set_xlabel("env steps")
@@ -233,10 +239,7 @@ def _grid_curves(path: Path, curves: list[dict[str, Any]], letters: list[str], a
             pts = [(c["env_steps"], c["reward"]) for c in curves if c["letter"] == letter and c["algo"] == algo]
             if not pts:
                 continue
-            steps = np.array(sorted({p[0] for p in pts}))
-            vals = [[r for s, r in pts if s == st] for st in steps]
-            mean = np.array([np.mean(v) for v in vals])
-            std = np.array([np.std(v) for v in vals])
+            steps, mean, std, _ = _mean_std_by_step(pts)
             ax.plot(steps, mean, label=f"{algo} (mean over seeds)")
             ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
         ax.set_title(f"letter {letter}")
