@@ -2,8 +2,9 @@
 
 At the authors' 240 Hz control rate a physics step costs under 0.2 ms, so numpy's per-call
 overhead (about 25 small array operations for kinematics, reward and observation) would cost
-more than the physics. This kernel does the same arithmetic as `FastHandKinematics.forward_batch`
-and `reward.imitation_reward` in one call; `tests/test_step_kernel.py` checks it against them.
+more than the physics. This kernel does the arithmetic of `HandKinematics.forward` (for this hand's
+planar finger chains, `FingerChains`) and `reward.imitation_reward` in one call;
+`tests/test_step_kernel.py` checks it against them.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from sila_core.kinematics import FastHandKinematics
+from sila_core.kinematics import FingerChains
 
 
 @njit(cache=True, fastmath=False)
@@ -88,14 +89,10 @@ def step_kernel(  # noqa: ANN201, PLR0913
 class StepKernel:
     """Holds the hand's constants and work arrays for `step_kernel`."""
 
-    def __init__(self, kinematics: FastHandKinematics, scales: np.ndarray, weights: np.ndarray,
+    def __init__(self, chains: FingerChains, scales: np.ndarray, weights: np.ndarray,
                  root_error: float, max_obs_velocity: float) -> None:
-        k = kinematics
-        self._consts = (
-            np.ascontiguousarray(k.base_translation), np.ascontiguousarray(k._col_y),
-            np.ascontiguousarray(k._col_z), np.ascontiguousarray(k.lengths),
-            np.ascontiguousarray(k._qb), np.ascontiguousarray(k._qbi),
-        )
+        c = chains
+        self._consts = (c.base_translation, c.col_y, c.col_z, c.lengths, c.base_quat, c.base_quat_times_x)
         self._scales = np.ascontiguousarray(scales, dtype=np.float64)
         self._weights = np.ascontiguousarray(weights, dtype=np.float64)
         self._root_error = float(root_error)

@@ -24,7 +24,7 @@ import numpy as np
 from sila_core._step_kernel import StepKernel
 from sila_core.errors import ConfigError
 from sila_core.hand_model import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
-from sila_core.kinematics import FastHandKinematics
+from sila_core.kinematics import FingerChains
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
 from sila_core.reward import _FIXED_ROOT_ERROR, TERMS, RewardConfig, RewardTerms
 from sila_core.sim import HandSim, HandState, SimConfig
@@ -106,9 +106,8 @@ class ImitationEnv(gym.Env):
         self.motion = motion
         self.config = config or EnvConfig()
         self.sim = HandSim(self.config.sim)
-        self.kinematics = FastHandKinematics()
         reward = self.config.reward
-        self._kernel = StepKernel(self.kinematics, reward.scales, reward.weights, _FIXED_ROOT_ERROR, MAX_OBS_VELOCITY)
+        self._kernel = StepKernel(FingerChains(), reward.scales, reward.weights, _FIXED_ROOT_ERROR, MAX_OBS_VELOCITY)
         self._obs: np.ndarray | None = None
         self.dt = self.config.sim.control_dt
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
@@ -146,13 +145,10 @@ class ImitationEnv(gym.Env):
             q, qd, ref_pose, ref_vel, self.motion.phase(self.sim.time)
         )
         self._state = HandState(q, qd, positions, quats)
-        self._ref_tips = ref_positions[15:]
+        # The reference the reward was computed against, for evaluation traces.
+        self._ref_pose, self._ref_vel, self._ref_tips = ref_pose, ref_vel, ref_positions[15:]
         self._obs = obs
         return RewardTerms(float(total), dict(zip(TERMS, errors.tolist(), strict=True)), dict(zip(TERMS, values.tolist(), strict=True)))
-
-    def _observation(self) -> np.ndarray:
-        assert self._obs is not None
-        return self._obs
 
     # ---- gymnasium API --------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:

@@ -136,14 +136,15 @@ class HandKinematics:
         return self.forward(angles).positions[len(SEGMENT_LINKS) :]
 
 
-class FastHandKinematics:
-    """Vectorised forward kinematics for this hand's structure, for the per-step hot path.
+class FingerChains:
+    """This hand's fingers as planar chains: the constants of the env's compiled step kernel.
 
     Each finger is a fixed base frame followed by three revolute joints that share one axis
     (local x) and whose origins are pure translations along the parent's z, then a fixed tip.
     Then link k's rotation is R_base * Rx(theta_1 + ... + theta_k), which needs one cos/sin
-    per joint instead of a matrix chain. The constructor checks the URDF has this structure;
-    `HandKinematics.forward` is the general reference implementation it is tested against.
+    per joint instead of a matrix chain (see sila_core._step_kernel). The constructor checks
+    the URDF has this structure; `HandKinematics.forward` is the general reference the kernel
+    is tested against.
     """
 
     def __init__(self, urdf_path: Path = URDF_PATH) -> None:
@@ -162,51 +163,13 @@ class FastHandKinematics:
             base_r.append(chain[0].rotation)
             base_t.append(chain[0].translation)
             lengths.append([chain[k].translation[2] for k in (1, 2, 3)])
-        self.base_rotation = np.array(base_r)  # (5, 3, 3)
+        base_rotation = np.array(base_r)  # (5, 3, 3)
         self.base_translation = np.array(base_t)  # (5, 3)
         self.lengths = np.array(lengths)  # (5, 3): segment k's length, joint k to joint k+1 (or tip)
-        qb = np.array([matrix_to_quat_xyzw(r) for r in base_r])  # xyzw
-        self._qb = qb
-        # q_base (x) q_x(phi) = cos(phi/2) q_base + sin(phi/2) (q_base (x) [1,0,0,0]_xyzw)
-        x, y, z, w = qb.T
-        self._qbi = np.column_stack([w, z, -y, -x])
         # Columns 1 and 2 of R_base: Rx(phi) (0,0,L) = (0, -L sin phi, L cos phi) in the base frame.
-        self._col_y = self.base_rotation[:, :, 1]  # (5, 3)
-        self._col_z = self.base_rotation[:, :, 2]
-        # Broadcast-ready copies for (B, 5, 3 segments, 3 xyz) arithmetic.
-        self._col_y3 = self._col_y[None, :, None, :]
-        self._col_z3 = self._col_z[None, :, None, :]
-        self._len3 = self.lengths[None, :, :, None]
-        self._base_t3 = self.base_translation[None, :, None, :]
-        self._qb3 = qb[None, :, None, :]
-        self._qbi3 = self._qbi[None, :, None, :]
-
-    def forward_batch(self, angles: np.ndarray, quaternions: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-        """For angles (B, 15): positions (B, 20, 3) of the 15 segment links then the 5 tips,
-        and the 15 segment quaternions (B, 15, 4) xyzw (None when not asked for)."""
-        b = angles.shape[0]
-        cum = np.cumsum(angles.reshape(b, 5, 3), axis=2)  # (B, 5, 3) cumulative flexion
-        c, s = np.cos(cum), np.sin(cum)
-        # Segment k's offset in the palm frame: L_k (cos(phi_k) col_z - sin(phi_k) col_y).
-        off = self._len3 * (c[..., None] * self._col_z3 - s[..., None] * self._col_y3)  # (B, 5, 3, 3)
-        positions = np.empty((b, 5, 4, 3))
-        positions[:, :, 0] = self.base_translation
-        np.cumsum(off, axis=2, out=positions[:, :, 1:])
-        positions[:, :, 1:] += self._base_t3
-        # Reorder to 15 segment links (joint order), then 5 tips.
-        positions = np.concatenate([positions[:, :, :3].reshape(b, 15, 3), positions[:, :, 3]], axis=1)
-        if not quaternions:
-            return positions, None
-        ch, sh = np.cos(0.5 * cum), np.sin(0.5 * cum)
-        quats = (ch[..., None] * self._qb3 + sh[..., None] * self._qbi3).reshape(b, 15, 4)
-        quats *= np.where(quats[..., 3:4] < 0, -1.0, 1.0)  # w >= 0, as HandKinematics does
-        return positions, quats
-
-    def forward(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (20, 3) of the 15 segment links then 5 tips, and the 15 segment quaternions (15, 4) xyzw."""
-        pos, quat = self.forward_batch(np.asarray(angles, dtype=np.float64)[None])
-        assert quat is not None
-        return pos[0], quat[0]
-
-    def fingertips(self, angles: np.ndarray) -> np.ndarray:
-        return self.forward_batch(np.asarray(angles, dtype=np.float64)[None], quaternions=False)[0][0, 15:]
+        self.col_y = np.ascontiguousarray(base_rotation[:, :, 1])  # (5, 3)
+        self.col_z = np.ascontiguousarray(base_rotation[:, :, 2])
+        self.base_quat = np.array([matrix_to_quat_xyzw(r) for r in base_r])  # (5, 4) xyzw
+        # q_base (x) q_x(phi) = cos(phi/2) q_base + sin(phi/2) (q_base (x) [1,0,0,0]_xyzw)
+        x, y, z, w = self.base_quat.T
+        self.base_quat_times_x = np.column_stack([w, z, -y, -x])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sila_core.kinematics import FastHandKinematics, HandKinematics
+from sila_core.kinematics import HandKinematics
 from sila_core.sim import HandSim
 
 
@@ -23,18 +23,6 @@ def test_fingertips_agree_with_simulator_reset_to_the_same_pose() -> None:
             # Quaternions up to sign.
             dots = np.abs(np.sum(poses.quaternions * state.link_quaternions, axis=1))
             np.testing.assert_allclose(dots, 1.0, atol=1e-6)
-
-
-def test_fast_kinematics_equals_the_general_one() -> None:
-    rng = np.random.default_rng(1)
-    kin, fast = HandKinematics(), FastHandKinematics()
-    batch = rng.uniform(0.0, 2.0, (16, 15))
-    positions, quats = fast.forward_batch(batch)
-    for k, pose in enumerate(batch):
-        ref = kin.forward(pose)
-        np.testing.assert_allclose(positions[k], ref.positions, atol=1e-12)
-        np.testing.assert_allclose(quats[k], ref.quaternions[:15], atol=1e-12)
-    np.testing.assert_allclose(fast.fingertips(batch[0]), kin.fingertips(batch[0]), atol=1e-12)
 
 
 def test_open_hand_fingertips_are_anthropometric() -> None:

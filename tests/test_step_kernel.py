@@ -7,23 +7,25 @@ import pytest
 
 from sila_core._step_kernel import StepKernel
 from sila_core.env import MAX_OBS_VELOCITY, EnvConfig, ImitationEnv
-from sila_core.kinematics import FastHandKinematics
+from sila_core.kinematics import FingerChains, HandKinematics
 from sila_core.motion import random_motion
 from sila_core.reward import _FIXED_ROOT_ERROR, TERMS, RewardConfig, imitation_reward
 
 
 def test_kernel_matches_numpy_kinematics_and_reward() -> None:
     rng = np.random.default_rng(0)
-    fk, cfg = FastHandKinematics(), RewardConfig()
-    kernel = StepKernel(fk, cfg.scales, cfg.weights, _FIXED_ROOT_ERROR, MAX_OBS_VELOCITY)
+    fk, cfg = HandKinematics(), RewardConfig()
+    kernel = StepKernel(FingerChains(), cfg.scales, cfg.weights, _FIXED_ROOT_ERROR, MAX_OBS_VELOCITY)
     for _ in range(50):
         q, ref = rng.uniform(0, 2, 15), rng.uniform(0, 2, 15)
         qd, ref_v = rng.normal(0, 3, 15), rng.normal(0, 3, 15)
         total, errors, values, pos, quats, ref_pos, obs = kernel(q, qd, ref, ref_v, 0.25)
-        np_pos, np_quats = fk.forward(q)
+        poses = fk.forward(q)
+        np_pos, np_quats = poses.positions, poses.quaternions[:15]
         np.testing.assert_allclose(pos, np_pos, atol=1e-12)
         np.testing.assert_allclose(quats[:15], np_quats, atol=1e-12)
         np.testing.assert_allclose(quats[15:], np_quats[2::3], atol=1e-12)
+        np.testing.assert_allclose(quats[15:], poses.quaternions[15:], atol=1e-12)
         np.testing.assert_allclose(ref_pos[15:], fk.fingertips(ref), atol=1e-12)
         terms = imitation_reward(q, qd, pos[15:], ref, ref_v, fk.fingertips(ref), cfg)
         assert total == pytest.approx(terms.total, rel=1e-12)
@@ -39,7 +41,7 @@ def test_env_reward_equals_the_reward_module_on_a_rollout() -> None:
     motion = random_motion(4)
     env = ImitationEnv(motion, EnvConfig())
     env.reset(seed=1)
-    fk = FastHandKinematics()
+    fk = HandKinematics()
     rng = np.random.default_rng(2)
     for _ in range(30):
         _, reward, _, _, info = env.step(rng.uniform(-1, 1, 15).astype(np.float32))
