@@ -80,7 +80,7 @@ def evaluate(
             state = env._state
             assert state is not None
             t = env.time
-            ref_pose, ref_vel = motion.sample(t)
+            ref_pose, ref_vel = env._ref_pose, env._ref_vel
             rows["time"].append(t)
             rows["phase"].append(motion.phase(t))
             rows["ra"].append(ref_pose)
