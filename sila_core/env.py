@@ -33,6 +33,7 @@ ENV_ID = "SiLa/HandImitation-v0"
 NUM_LINKS = len(SEGMENT_LINKS) + len(TIP_LINKS)
 OBS_SIZE = 1 + 2 * NUM_JOINTS + 3 * NUM_LINKS + 4 * len(SEGMENT_LINKS)
 ACTION_MODES = ("absolute", "residual")
+RESIDUAL_BOUNDS = ("clip", "symmetric")
 # Physical bounds of each observation block (the hand spans < 0.25 m; velocities are clipped
 # to +/-MAX_OBS_VELOCITY in the observation, far beyond what the PD-driven fingers reach).
 MAX_OBS_VELOCITY = 100.0
@@ -48,6 +49,12 @@ class EnvConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     action_mode: str = "residual"
     residual_scale: float = 0.3  # rad per unit action in residual mode
+    # Residual mode, how the target is kept in the joint range [0, 2]:
+    #   clip       target = clip(reference + residual_scale * action)
+    #   symmetric  target = reference + w * action, w = min(residual_scale, distance from the
+    #              reference to the nearer limit): action noise stays zero-mean in the target
+    #              (clipping rectifies it wherever the reference sits at a limit).
+    residual_bounds: str = "clip"
     episode_steps: int = 2000  # the paper's evaluation horizon
     random_start: bool = True  # reference-state initialisation at a random phase
     # End the episode when the pose error eps_p exceeds this (None: never).
@@ -56,6 +63,8 @@ class EnvConfig:
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
             raise ConfigError(f"env.action_mode: {self.action_mode!r}, expected one of {', '.join(ACTION_MODES)}")
+        if self.residual_bounds not in RESIDUAL_BOUNDS:
+            raise ConfigError(f"env.residual_bounds: {self.residual_bounds!r}, expected one of {', '.join(RESIDUAL_BOUNDS)}")
         if not isinstance(self.episode_steps, int) or self.episode_steps < 1:
             raise ConfigError(f"env.episode_steps: {self.episode_steps!r}, expected an integer >= 1")
         if not (isinstance(self.residual_scale, (int, float)) and 0 < self.residual_scale <= 2):
@@ -130,7 +139,11 @@ class ImitationEnv(gym.Env):
         a = np.minimum(np.maximum(np.asarray(action, dtype=np.float64), -1.0), 1.0)
         if self.config.action_mode == "absolute":
             return a + 1.0
-        target = self.reference_target() + self.config.residual_scale * a
+        ref = self.reference_target()
+        if self.config.residual_bounds == "symmetric":
+            width = np.minimum(self.config.residual_scale, np.minimum(ref - JOINT_LOWER, JOINT_UPPER - ref))
+            return ref + np.maximum(width, 0.0) * a
+        target = ref + self.config.residual_scale * a
         return np.minimum(np.maximum(target, JOINT_LOWER), JOINT_UPPER)
 
     def _measure(self, ref_pose: np.ndarray, ref_vel: np.ndarray) -> RewardTerms:

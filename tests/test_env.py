@@ -103,6 +103,28 @@ def test_action_modes() -> None:
     env.close()
 
 
+def test_symmetric_residual_bounds_keep_action_noise_zero_mean() -> None:
+    """Clipping rectifies noise where the reference sits at a limit; symmetric bounds do not."""
+    from sila_core.motion import ReferenceMotion
+
+    pose = np.linspace(0.0, 2.0, 15)  # joint 0 at the lower limit, 14 at the upper, 1..13 inside
+    motion = ReferenceMotion("ramp", np.stack([pose, pose]), 0.5)
+    env = ImitationEnv(motion, EnvConfig(residual_bounds="symmetric", residual_scale=0.3))
+    env.reset(seed=0)
+    ref = env.reference_target()
+    up, down = env.action_to_targets(np.full(15, 0.7)), env.action_to_targets(np.full(15, -0.7))
+    np.testing.assert_allclose(up - ref, ref - down, atol=1e-12)  # antisymmetric: noise stays zero-mean
+    assert np.all(up <= 2.0) and np.all(down >= 0.0)
+    assert up[0] == ref[0] == 0.0 and up[14] == ref[14] == 2.0  # no room at a limit: action ignored
+    np.testing.assert_allclose((up - ref)[5:10], 0.7 * 0.3)  # far from the limits: full scale
+    clipped = ImitationEnv(motion, EnvConfig(residual_bounds="clip", residual_scale=0.3))
+    clipped.reset(seed=0)
+    assert clipped.action_to_targets(np.full(15, 0.7))[0] - ref[0] == pytest.approx(0.21)
+    assert clipped.action_to_targets(np.full(15, -0.7))[0] == ref[0]  # rectified
+    env.close()
+    clipped.close()
+
+
 def test_episode_length_and_early_termination() -> None:
     env = make(episode_steps=25, random_start=False)
     env.reset(seed=0)
@@ -123,6 +145,8 @@ def test_episode_length_and_early_termination() -> None:
 def test_config_errors_are_clear() -> None:
     with pytest.raises(ConfigError, match="action_mode"):
         EnvConfig(action_mode="relative")
+    with pytest.raises(ConfigError, match="residual_bounds.*clip, symmetric"):
+        EnvConfig(residual_bounds="wrap")
     with pytest.raises(ConfigError, match="episode_steps"):
         EnvConfig(episode_steps=0)
     with pytest.raises(ConfigError, match="unknown key.*bogus"):
