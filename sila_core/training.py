@@ -27,7 +27,7 @@ import tempfile
 import time
 import zipfile
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -48,7 +48,7 @@ from sila_core.policy_features import (
     observation_size,
     policy_observation,
 )
-from sila_core.reward import TERMS
+from sila_core.reward import TERMS, RewardConfig
 from sila_core.training_presets import ALGOS, PRESETS, SB3_KWARGS, SPECIAL_KEYS, preset_values
 
 # Names the observation layout documented in sila_core.env; a policy saved for another layout
@@ -87,6 +87,11 @@ class TrainConfig:
     # lets SAC's critic spend its capacity on the differences (a constant shift changes no
     # optimal policy here: episodes end only by time limit, which SB3 bootstraps).
     reward_offset: float = 0.0
+    # The reward the training envs use (None: env.reward; scores always use env.reward).
+    # Exploration noise on 240 Hz PD targets makes the joint velocities jitter, and at the
+    # paper's k_velocity the velocity term is then ~0 for every action: the policy never learns
+    # about velocity. A smaller k_velocity keeps it informative under noise (training_presets).
+    train_reward: RewardConfig | None = None
     # Control steps each policy action is held (1: the authors' 240 Hz policy; DeepMimic
     # queries its policy at 30 Hz, i.e. 8 here). Steps, budgets and curves count env
     # (control) steps whatever this is.
@@ -117,6 +122,8 @@ class TrainConfig:
             raise ConfigError(f"policy_features: {self.policy_features!r}, expected one of {', '.join(FEATURE_SETS)}")
         if isinstance(self.reward_offset, bool) or not isinstance(self.reward_offset, (int, float)) or not np.isfinite(self.reward_offset):
             raise ConfigError(f"reward_offset: {self.reward_offset!r}, expected a finite number")
+        if self.train_reward is not None and not isinstance(self.train_reward, RewardConfig):
+            raise ConfigError(f"train_reward: {type(self.train_reward).__name__}, expected a RewardConfig or null")
         if not isinstance(self.normalize_observations, bool):
             raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
         if not isinstance(self.algo_params, Mapping):
@@ -156,6 +163,8 @@ class TrainConfig:
                 data["algo_params"] = {**base["algo_params"], **val}
             elif key == "env" and isinstance(val, Mapping):
                 data["env"] = _merge(base["env"], val)
+            elif key == "train_reward" and isinstance(val, Mapping) and base.get("train_reward"):
+                data["train_reward"] = {**base["train_reward"], **val}
             else:
                 data[key] = val
         return cls.from_dict(data)
@@ -173,6 +182,7 @@ class TrainConfig:
             "normalize_observations": self.normalize_observations,
             "policy_features": self.policy_features,
             "reward_offset": self.reward_offset,
+            "train_reward": None if self.train_reward is None else asdict(self.train_reward),
             "action_repeat": self.action_repeat,
             "eval_every": self.eval_every,
             "eval_steps": self.eval_steps,
@@ -191,12 +201,22 @@ class TrainConfig:
         env = data.get("env")
         if isinstance(env, Mapping):
             data["env"] = EnvConfig.from_dict(dict(env))
+        if isinstance(data.get("train_reward"), Mapping):
+            data["train_reward"] = _reward_config(data["train_reward"])
         if isinstance(data.get("hidden_sizes"), list):
             data["hidden_sizes"] = tuple(data["hidden_sizes"])
         try:
             return cls(**data)
         except TypeError as exc:  # e.g. a value of the wrong kind deep inside EnvConfig
             raise ConfigError(f"train config: {exc}") from None
+
+
+def _reward_config(data: Mapping[str, Any]) -> RewardConfig:
+    known = {f.name for f in fields(RewardConfig)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ConfigError(f"train_reward: unknown key(s) {', '.join(unknown)}, expected some of {', '.join(sorted(known))}")
+    return RewardConfig(**data)
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -391,7 +411,7 @@ def evaluate_policy(path: str | Path, motion: ReferenceMotion, steps: int = 2000
 
 # ---- environment construction -------------------------------------------------------------
 class _EnvFactory:
-    """Picklable env constructor for SubprocVecEnv workers."""
+    """Builds one training env (its wrappers in order)."""
 
     def __init__(
         self, motion: ReferenceMotion, config: EnvConfig, features: str, reward_offset: float = 0.0, repeat: int = 1
@@ -419,13 +439,18 @@ class _EnvFactory:
 
 
 def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+    env_config = config.env if config.train_reward is None else replace(config.env, reward=config.train_reward)
     fns = [
-        _EnvFactory(motion, config.env, config.policy_features, config.reward_offset, config.action_repeat)
+        _EnvFactory(motion, env_config, config.policy_features, config.reward_offset, config.action_repeat)
         for _ in range(config.n_envs)
     ]
-    venv = SubprocVecEnv(fns) if config.n_envs > 1 else DummyVecEnv(fns)
+    # All envs step in this process. An env step takes ~0.2 ms and a SubprocVecEnv pipe round
+    # trip ~0.6 ms, so worker processes cost more than they save at this env's speed: PPO fast
+    # on letter A ran 854 env steps/s with 2 SubprocVecEnv workers, 1,395 with the same 2 envs
+    # in process and 2,236 with 8 (one policy forward serves all 8).
+    venv = DummyVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))

@@ -82,6 +82,8 @@ def test_config_round_trips_through_json() -> None:
         (lambda: TrainConfig.from_preset("ppo", bogus=1), ["bogus", "unknown"]),
         (lambda: TrainConfig.from_preset("ppo", env={"action_mode": "x"}), ["action_mode", "absolute, residual"]),
         (lambda: TrainConfig.from_preset("ppo", eval_steps=5000), ["eval_steps", "2000"]),
+        (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velosity": 1}), ["train_reward", "k_velosity"]),
+        (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velocity": -1}), ["k_velocity", ">= 0"]),
     ],
 )
 def test_config_validation_errors_are_clear_one_liners(call, words) -> None:
@@ -91,6 +93,25 @@ def test_config_validation_errors_are_clear_one_liners(call, words) -> None:
     assert "\n" not in msg
     for w in words:
         assert w in msg, msg
+
+
+def test_train_reward_shapes_training_only(motion) -> None:
+    """The training envs get `train_reward`; every score keeps the env's (the paper's) reward."""
+    from sila_core.training import _make_vec_env
+
+    cfg = tiny(total_steps=0, train_reward={"k_velocity": 0.0})
+    assert TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    venv = _make_vec_env(cfg, motion)
+    try:
+        venv.reset()
+        rng = np.random.default_rng(0)
+        _, reward, _, infos = venv.step(rng.uniform(-1, 1, (1, 15)).astype(np.float32))
+        assert infos[0]["reward_velocity"] == 1.0  # k_velocity 0: exp(0) whatever the velocity error
+        assert infos[0]["error_velocity"] > 0
+    finally:
+        venv.close()
+    shaped, plain = train(cfg, motion), train(tiny(total_steps=0), motion)
+    assert shaped.final_reward == plain.final_reward  # scored with the env's reward
 
 
 # ---- training ----------------------------------------------------------------------------
