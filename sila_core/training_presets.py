@@ -45,8 +45,13 @@ _PAPER_ENV = EnvConfig(action_mode="absolute", episode_steps=2000, random_start=
 
 # fast: residual actions around the reference (action 0 == retargeting, so learning starts at
 # the baseline instead of at ~800), reference-state initialisation at a random phase, and short
-# 500-step training episodes (more distinct start phases per env step).
-_FAST_ENV = EnvConfig(action_mode="residual", residual_scale=0.3, episode_steps=500, random_start=True)
+# 500-step training episodes (more distinct start phases per env step). Symmetric residual
+# bounds: the authors' letters hold joints at the 0 rad limit 12-36% of the time (B 36%, E
+# 33%), where clipped targets turn exploration noise into a one-sided push that the policy
+# learns to cancel, and the cancelling bias leaks into the deterministic policy (PPO on B:
+# 1974 -> 1958 at 25k steps with clipping, 1969 with symmetric bounds).
+_FAST_ENV = EnvConfig(action_mode="residual", residual_scale=0.3, episode_steps=500, random_start=True,
+                      residual_bounds="symmetric")
 
 _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
     ("ppo", "paper"): {
@@ -60,21 +65,29 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
     },
     ("ppo", "fast"): {
         "hidden_sizes": (256, 256),
-        "n_envs": 2,
+        # 8 envs in one process: one policy forward per 8 env steps (2,236 env steps/s on
+        # letter A against 1,395 with 2 envs); n_steps 512 keeps the 4,096-step rollout.
+        "n_envs": 8,
         "normalize_observations": True,
         "env": _FAST_ENV,
         "policy_features": "reference",
         "eval_every": 20_000,
-        # The NOTES prototype's values: exploration std e^-1.5 = 0.22 of the action unit
-        # (0.067 rad at residual_scale 0.3) and a short horizon (gamma 0.95 ~ 20 steps).
-        # Letter A under heavy machine load, deterministic score (retargeting 1906.9):
-        # this preset 1903 / 1909 / 1915 at 40k / 60k / 82k steps. Tried and worse or no
-        # better: lr 1e-3 with n_steps 512 (1477 at 15k); gSDE, log_std -2 (1854 at 20k);
-        # residual 0.1 with 10 epochs (1908 / 1911 at 40k / 60k); 8-step action repeat
-        # (1889 / 1864 / 1856 at 20k / 40k / 60k; with residual 0.1: ~1906 flat to 80k).
+        # Exploration noise makes the joint velocities jitter; at the paper's k_velocity 0.1 the
+        # velocity term is then ~0 whatever the action, so the policy learns pose at the cost of
+        # velocity (letter A, 4-step action repeat: velocity sum 65.8 -> 44.7 in 200k steps
+        # while pose rose). Training with k_velocity 0.01 and a larger weight keeps it visible.
+        # Letter A at 200k steps, deterministic score: this preset 1935.0 (velocity 83.0); the
+        # same with the paper's reward and log-std -1.5, clipped bounds: 1926.2.
+        "train_reward": {"k_velocity": 0.01, "w_velocity": 0.5},
+        # Otherwise the NOTES prototype's values, with exploration std e^-2 = 0.14 of the action
+        # unit (0.041 rad) and a short horizon (gamma 0.95 ~ 20 steps). Tried and worse, letter
+        # A unless said: log-std -3.5 (1465 at 50k: collapses); gSDE, log-std -5 (1755 at 100k);
+        # target_kl 0.005 (B: 1952 at 50k); a 10-rollout value-net warm-up before any policy
+        # update (B: 1974 at 25k, then 1960 at 100k); 2- or 4-step action repeat (1912 / 1895 at
+        # 200k); lr 1e-3 with n_steps 512 (1477 at 15k); 8-step action repeat (1856 at 60k).
         "algo_params": {
-            "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 2048, "batch_size": 256, "n_epochs": 5,
-            "log_std_init": -1.5,
+            "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 512, "batch_size": 256, "n_epochs": 5,
+            "log_std_init": -2.0,
         },
     },
     ("sac", "paper"): {
@@ -99,6 +112,7 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "hidden_sizes": (256, 256),
         "n_envs": 2,
         "normalize_observations": True,
+        # (The figures above are with clipped residual bounds; the preset now has symmetric ones.)
         "env": replace(_FAST_ENV, residual_scale=0.1),
         "policy_features": "reference",
         "reward_offset": 1.0,
