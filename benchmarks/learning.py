@@ -9,6 +9,10 @@ counts it as never); training steps/s. Wall seconds include the periodic evaluat
 
     python benchmarks/learning.py                       # the full benchmark: hours
     python benchmarks/learning.py --letters A --seeds 0 --minutes 5 --algos ppo
+    python benchmarks/learning.py --jobs 2              # two runs at a time, one core each
+
+Each run trains in one process with one torch thread (the fast presets step their envs in
+process), so on a 2-core machine --jobs 2 halves the benchmark's time without sharing a core.
 
 Writes artifacts/benchmarks/learning_table.parquet (the printed table), learning_runs.parquet
 (one row per run) and learning_curves.parquet (every evaluation of every run).
@@ -17,7 +21,9 @@ Writes artifacts/benchmarks/learning_table.parquet (the printed table), learning
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import math
+import multiprocessing
 import statistics
 import time
 from pathlib import Path
@@ -45,13 +51,16 @@ def score_at(curve: list[CurvePoint], seconds: float) -> float:
     return done[-1].reward if done else float("nan")
 
 
-def run_one(letter: str, algo: str, seed: int, motion, retarget: float, args: argparse.Namespace, out: Path) -> tuple[dict, list[dict]]:
+def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace, out: Path) -> tuple[dict, list[dict]]:
     budget = args.minutes * 60.0
+    motion = load_motion(args.motion_dir / f"{letter}.txt")
+    overrides = {"n_envs": args.n_envs} if args.n_envs else {}
     config = TrainConfig.from_preset(
-        algo, "fast", seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, n_envs=args.n_envs
+        algo, args.preset, seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, **overrides
     )
     # Stop at the first evaluation past the wall-clock budget.
-    result = train(config, motion, out / f"{letter}-{algo}-s{seed}", on_evaluation=lambda p: p.wall_seconds >= budget)
+    result = train(config, motion, out / f"{letter}-{algo}-{args.preset}-s{seed}",
+                   on_evaluation=lambda p: p.wall_seconds >= budget)
     return summarise(letter, algo, seed, result.curve, retarget)
 
 
@@ -142,7 +151,9 @@ def main() -> None:
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     ap.add_argument("--minutes", type=float, default=10.0, help="wall-clock budget per run (default 10)")
     ap.add_argument("--eval-every", type=int, default=10_000, help="env steps between evaluations (default 10000)")
-    ap.add_argument("--n-envs", type=int, default=2)
+    ap.add_argument("--n-envs", type=int, default=None, help="override the preset's number of envs")
+    ap.add_argument("--preset", default="fast", choices=["fast", "paper"])
+    ap.add_argument("--jobs", type=int, default=1, help="runs at a time, each in its own process (default 1)")
     ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
     ap.add_argument("--motion-dir", type=Path, default=DEFAULT_MOTIONS)
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks")
@@ -158,24 +169,28 @@ def main() -> None:
     runs: list[dict] = []
     curves: list[dict] = []
     t0 = time.perf_counter()
-    for letter in args.letters:
-        motion = load_motion(args.motion_dir / f"{letter}.txt")
-        retarget = evaluate_retargeting(motion).total
-        for algo in args.algos:
-            for seed in args.seeds:
-                row, curve = run_one(letter, algo, seed, motion, retarget, args, run_dir)
-                runs.append(row)
-                curves += curve
-                print(f"{letter} {algo} seed {seed}: retargeting {retarget:.1f}, final {row['final']:.1f} at "
-                      f"{row['final_steps']} steps / {row['final_seconds']:.0f} s, 2 min {row['at_2min']:.1f}, "
-                      f"{row['steps_per_s']:.0f} steps/s", flush=True)
-                # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
-                pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
-                pq.write_table(pa.Table.from_pylist(curves), args.out / "learning_curves.parquet")
+    retargets = {L: evaluate_retargeting(load_motion(args.motion_dir / f"{L}.txt")).total for L in args.letters}
+    jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:
+        futures = {pool.submit(run_one, L, algo, seed, retargets[L], args, run_dir): (L, algo, seed)
+                   for L, algo, seed in jobs}
+        for future in concurrent.futures.as_completed(futures):
+            (letter, algo, seed), (row, curve) = futures[future], future.result()
+            runs.append(row)
+            curves += curve
+            print(f"{letter} {algo} seed {seed}: retargeting {row['retargeting']:.1f}, final {row['final']:.1f} at "
+                  f"{row['final_steps']} steps / {row['final_seconds']:.0f} s, 2 min {row['at_2min']:.1f}, "
+                  f"{row['steps_per_s']:.0f} steps/s", flush=True)
+            # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
+            pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
+            pq.write_table(pa.Table.from_pylist(curves), args.out / "learning_curves.parquet")
+    order = {job: i for i, job in enumerate(jobs)}
+    runs.sort(key=lambda r: order[(r["letter"], r["algo"], r["seed"])])
     rows = table_rows(runs, args.algos)
     pq.write_table(pa.Table.from_pylist(rows), args.out / "learning_table.parquet")
-    print(f"\nfast preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
-          f"{args.n_envs} envs; total {time.perf_counter() - t0:.0f} s\n")
+    print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
+          f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
     print_table(rows, args.algos, args.minutes)
 
 
