@@ -109,6 +109,9 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # + reference features: 1895/1887. + reward centring and 500-update critic burn-in:
         # 1900/1892. + residual scale 0.1 and actor at 0.3x the critic's rate: 1907/1905/1905,
         # the first variant without the early decline (not yet above retargeting at 30k).
+        # Still short of retargeting at 60k-100k steps (A 1902-1905, B 1970-1971). Also tried,
+        # no better: 128/128 with 8 envs and 1/8 updates per step (A 1900 at 60k); 64/64 with
+        # 1/2 updates per step and target entropy -30 (A 1904 at 20k, ~200 steps/s).
         "hidden_sizes": (256, 256),
         "n_envs": 2,
         "normalize_observations": True,
@@ -121,7 +124,9 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
             # One gradient step per 16 transitions (2 envs x 32 steps, 4 updates): 343 env steps/s
             # at low machine load against 221 with 8 updates and 19 for SB3's defaults at
-            # 1024/512 (benchmarks/sac_speed.py); the figures above were measured with 8.
+            # 1024/512 (benchmarks/sac_speed.py); the figures above were measured with 8. Those
+            # speeds had the envs in SubprocVecEnv workers; in process: 654 env steps/s over a
+            # 20k-step run on letter A.
             "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 4,
             "action_init_gain": 0.01, "log_std_init": -3.0, "actor_delay_updates": 500, "actor_lr_scale": 0.3,
         },
