@@ -9,7 +9,8 @@ Observation (float32, 151 values, all in the palm frame; bounds in OBS_LOW/OBS_H
 Action in [-1, 1]^15:
     absolute  PD target = action + 1, i.e. [0, 2] rad (the paper's formulation)
     residual  PD target = reference pose at the next control time + residual_scale * action,
-              clipped to [0, 2]; action 0 is exactly the retargeting baseline.
+              kept in [0, 2] by clipping or by symmetric bounds (EnvConfig.residual_bounds);
+              action 0 is exactly the retargeting baseline.
 Reward: `sila_core.reward`; every term's value and error is in `info` at every step.
 """
 
