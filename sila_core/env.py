@@ -16,14 +16,14 @@ Reward: `sila_core.reward`; every term's value and error is in `info` at every s
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 
 from sila_core._step_kernel import StepKernel
-from sila_core.errors import ConfigError
+from sila_core.errors import ConfigError, reject_unknown_keys
 from sila_core.hand_model import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
 from sila_core.kinematics import FingerChains
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
@@ -84,10 +84,7 @@ class EnvConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any], where: str = "env") -> EnvConfig:
         data = dict(data)
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ConfigError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}, expected some of {', '.join(sorted(known))}")
+        reject_unknown_keys(where, data, cls)
         sub = {"sim": SimConfig, "reward": RewardConfig}
         for key, klass in sub.items():
             if key in data:
@@ -96,10 +93,7 @@ class EnvConfig:
                     continue
                 if not isinstance(val, dict):
                     raise ConfigError(f"{where}.{key}: expected a mapping")
-                kn = {f.name for f in fields(klass)}
-                bad = set(val) - kn
-                if bad:
-                    raise ConfigError(f"{where}.{key}: unknown key(s) {', '.join(sorted(bad))}, expected some of {', '.join(sorted(kn))}")
+                reject_unknown_keys(f"{where}.{key}", val, klass)
                 data[key] = klass(**val)
         return cls(**data)
 

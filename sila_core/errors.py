@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import fields
+from typing import Any
+
 
 class SiLaError(Exception):
     """Base of every error SiLa raises on bad input. Its message is one line."""
@@ -9,6 +13,14 @@ class SiLaError(Exception):
 
 class ConfigError(SiLaError, ValueError):
     """A config value or key is invalid."""
+
+
+def reject_unknown_keys(where: str, data: Mapping[str, Any], config_class: type) -> None:
+    """Raise a ConfigError naming the keys of `data` that are not fields of `config_class`."""
+    known = {f.name for f in fields(config_class)}
+    unknown = set(data) - known
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}, expected some of {', '.join(sorted(known))}")
 
 
 class MotionError(SiLaError, ValueError):

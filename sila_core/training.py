@@ -36,7 +36,7 @@ import gymnasium as gym
 import numpy as np
 
 from sila_core.env import EnvConfig, ImitationEnv
-from sila_core.errors import ConfigError, PolicyError
+from sila_core.errors import ConfigError, PolicyError, reject_unknown_keys
 from sila_core.evaluation import EvaluationResult, evaluate
 from sila_core.hand_model import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
@@ -202,21 +202,14 @@ class TrainConfig:
         if isinstance(env, Mapping):
             data["env"] = EnvConfig.from_dict(dict(env))
         if isinstance(data.get("train_reward"), Mapping):
-            data["train_reward"] = _reward_config(data["train_reward"])
+            reject_unknown_keys("train_reward", data["train_reward"], RewardConfig)
+            data["train_reward"] = RewardConfig(**data["train_reward"])
         if isinstance(data.get("hidden_sizes"), list):
             data["hidden_sizes"] = tuple(data["hidden_sizes"])
         try:
             return cls(**data)
         except TypeError as exc:  # e.g. a value of the wrong kind deep inside EnvConfig
             raise ConfigError(f"train config: {exc}") from None
-
-
-def _reward_config(data: Mapping[str, Any]) -> RewardConfig:
-    known = {f.name for f in fields(RewardConfig)}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise ConfigError(f"train_reward: unknown key(s) {', '.join(unknown)}, expected some of {', '.join(sorted(known))}")
-    return RewardConfig(**data)
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
