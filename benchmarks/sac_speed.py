@@ -21,7 +21,7 @@ def variants() -> dict[str, TrainConfig]:
         "actor_delay_updates": 0, "actor_lr_scale": 1.0})
     return {
         "SB3 defaults, 1024/512, 2 envs": defaults,
-        "fast preset (256/256, train_freq 32, gradient_steps 4), 2 envs": TrainConfig.from_preset("sac", "fast"),
+        "fast preset (256/256, train_freq 32, gradient_steps 8), 2 envs": TrainConfig.from_preset("sac", "fast"),
     }
 
 

@@ -104,30 +104,35 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        # Letter A, 2 envs, under heavy machine load (deterministic score at 10k/20k/30k steps;
-        # retargeting 1906.9). SB3 defaults + residual 0.3 + 1/8 updates per step: 1862/1885/1878.
-        # + reference features: 1895/1887. + reward centring and 500-update critic burn-in:
-        # 1900/1892. + residual scale 0.1 and actor at 0.3x the critic's rate: 1907/1905/1905,
-        # the first variant without the early decline (not yet above retargeting at 30k).
-        # Still short of retargeting at 60k-100k steps (A 1902-1905, B 1970-1971). Also tried,
-        # no better: 128/128 with 8 envs and 1/8 updates per step (A 1900 at 60k); 64/64 with
-        # 1/2 updates per step and target entropy -30 (A 1904 at 20k, ~200 steps/s).
+        # What made residual SAC learn: a fixed entropy coefficient. With SB3's "auto" the
+        # coefficient starts at 1.0, far above the per-step reward differences actions make
+        # (~0.01), and tuning it toward the target entropy raises the noise: the training return
+        # fell from 1611 to 1504 per 2000 steps between 20k and 40k steps and the deterministic
+        # score stayed at retargeting (letter A, retargeting 1906.9: 1902-1906 at 20k-100k, with
+        # target entropy -30 or with the shaped train_reward). Letter A, seed 0, deterministic
+        # score at 40k / 80k steps, two runs at a time on the 2 cores:
+        #   ent_coef 1e-4, 4 updates per 64 transitions          1913.8 / (1908.8 at 60k)
+        #   ent_coef 1e-3, 8 updates                             1922.1 / (1919.6 at 60k)
+        #   ent_coef 1e-3, 8 updates, + PPO's train_reward       1925.2 / 1935.7
+        #   ent_coef 3e-3, 8 updates, + train_reward             1930.7 / 1943.0 (B: 1980.8 / 1982.6,
+        #                                                         retargeting 1974.7)
+        #   ent_coef 1e-2, 8 updates, + train_reward (preset)    1934.1 / 1944.4
+        # Earlier, with "auto": SB3 defaults + residual 0.3 + 1/8 updates per step 1862-1885 at
+        # 10k-30k; reference features, reward centring, a 500-update critic burn-in, residual
+        # scale 0.1 and the actor at 0.3x the critic's rate each removed an early decline.
         "hidden_sizes": (256, 256),
         "n_envs": 2,
         "normalize_observations": True,
-        # (The figures above are with clipped residual bounds; the preset now has symmetric ones.)
         "env": replace(_FAST_ENV, residual_scale=0.1),
         "policy_features": "reference",
         "reward_offset": 1.0,
+        "train_reward": {"k_velocity": 0.01, "w_velocity": 0.5},
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
-            # One gradient step per 16 transitions (2 envs x 32 steps, 4 updates): 343 env steps/s
-            # at low machine load against 221 with 8 updates and 19 for SB3's defaults at
-            # 1024/512 (benchmarks/sac_speed.py); the figures above were measured with 8. Those
-            # speeds had the envs in SubprocVecEnv workers; in process: 654 env steps/s over a
-            # 20k-step run on letter A.
-            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 4,
+            # One gradient step per 8 transitions (2 envs x 32 steps, 8 updates); speeds are in
+            # benchmarks/sac_speed.py (SB3's defaults at 1024/512: ~26 env steps/s).
+            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 8, "ent_coef": 0.01,
             "action_init_gain": 0.01, "log_std_init": -3.0, "actor_delay_updates": 500, "actor_lr_scale": 0.3,
         },
     },
