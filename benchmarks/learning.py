@@ -2,7 +2,8 @@
 
 For each letter, algorithm and seed, one training runs for a wall-clock budget (--minutes),
 evaluated with the fixed 2000-step protocol every --eval-every env steps. The table gives, per
-letter: retargeting; per algorithm the score at the budget and at 2 minutes (median and
+letter: retargeting; per algorithm the score at the budget (the last evaluation that finished
+within it) and at 2 minutes (median and
 min-max over seeds); env steps and wall seconds to first beat retargeting and to close half
 of the gap to 2000 (median over seeds, '-' where a seed never got there: then the median
 counts it as never); training steps/s. Wall seconds include the periodic evaluations.
@@ -61,17 +62,20 @@ def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.N
     # Stop at the first evaluation past the wall-clock budget.
     result = train(config, motion, out / f"{letter}-{algo}-{args.preset}-s{seed}",
                    on_evaluation=lambda p: p.wall_seconds >= budget)
-    return summarise(letter, algo, seed, result.curve, retarget)
+    return summarise(letter, algo, seed, result.curve, retarget, budget)
 
 
-def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarget: float) -> tuple[dict, list[dict]]:
+def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarget: float,
+              budget_s: float) -> tuple[dict, list[dict]]:
+    # A run ends at its first evaluation past the budget; that one does not count as "within".
+    within = [c for c in curve if c.wall_seconds <= budget_s] or curve[:1]
     half = retarget + 0.5 * (2000.0 - retarget)
-    beat, closed = first_reaching(curve, retarget), first_reaching(curve, half)
-    last = curve[-1]
+    beat, closed = first_reaching(within, retarget), first_reaching(within, half)
+    last, final = curve[-1], within[-1]
     train_s = last.wall_seconds - last.eval_seconds
     row = {
         "letter": letter, "algo": algo, "seed": seed, "retargeting": retarget,
-        "final": last.reward, "final_steps": last.steps, "final_seconds": last.wall_seconds,
+        "final": final.reward, "final_steps": final.steps, "final_seconds": final.wall_seconds,
         "at_2min": score_at(curve, EARLY_SECONDS), "best": max(c.reward for c in curve),
         "beat_steps": beat.steps if beat else None, "beat_seconds": beat.wall_seconds if beat else None,
         "half_steps": closed.steps if closed else None, "half_seconds": closed.wall_seconds if closed else None,
@@ -179,7 +183,7 @@ def main() -> None:
             (letter, algo, seed), (row, curve) = futures[future], future.result()
             runs.append(row)
             curves += curve
-            print(f"{letter} {algo} seed {seed}: retargeting {row['retargeting']:.1f}, final {row['final']:.1f} at "
+            print(f"{letter} {algo} seed {seed}: retargeting {row['retargeting']:.1f}, at the budget {row['final']:.1f} at "
                   f"{row['final_steps']} steps / {row['final_seconds']:.0f} s, 2 min {row['at_2min']:.1f}, "
                   f"{row['steps_per_s']:.0f} steps/s", flush=True)
             # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
@@ -201,7 +205,7 @@ def retabulate(args: argparse.Namespace) -> None:
     for r in old:
         pts = [CurvePoint(c["steps"], c["wall_seconds"], c["reward"], {}) for c in rows
                if (c["letter"], c["algo"], c["seed"]) == (r["letter"], r["algo"], r["seed"])]
-        row, _ = summarise(r["letter"], r["algo"], r["seed"], pts, r["retargeting"])
+        row, _ = summarise(r["letter"], r["algo"], r["seed"], pts, r["retargeting"], 60.0 * args.minutes)
         row["steps_per_s"] = r["steps_per_s"]  # needs the eval seconds, which only the run row kept
         runs.append(row)
     algos = [a for a in args.algos if any(r["algo"] == a for r in runs)]
