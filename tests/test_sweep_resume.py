@@ -37,9 +37,9 @@ def _start_and_wait_for_rows(cmd: list[str], folder: Path, rows: int) -> subproc
     return proc
 
 
-def _spec(tmp_path: Path, name: str) -> Path:
+def _spec(tmp_path: Path, name: str, trials: int = 6) -> Path:
     # Trials sleep 1.5 s so that two are surely running when the orchestrator is killed.
-    doc = tiny_pd(name, bounds=[1], trials_per_bound=6, steps=20)
+    doc = tiny_pd(name, bounds=[1], trials_per_bound=trials, steps=20)
     doc["testing"] = {"trial_delay_s": 1.5}
     return write_spec(tmp_path, doc)
 
@@ -73,16 +73,18 @@ def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
 
 
 def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
-    spec, out = _spec(tmp_path, "pd-int"), tmp_path / "out"
+    # 12 trials of 1.5 s, two at a time: ~7 s of sweep still to run when the first row appears
+    # (with 6, a CI run once saw the sweep finish before the signal arrived: exit 0).
+    spec, out = _spec(tmp_path, "pd-int", trials=12), tmp_path / "out"
     folder = out / "pd-int"
     proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     assert "interrupted: cancelled" in err and "run the same command again to resume" in err
     kept = _rows(folder)
-    assert 1 <= len(kept) < 6
+    assert 1 <= len(kept) < 12
     done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
     assert done.returncode == 0, done.stderr
     ids = [r["trial_id"] for r in _rows(folder)]
-    assert len(ids) == 6 and len(set(ids)) == 6
+    assert len(ids) == 12 and len(set(ids)) == 12

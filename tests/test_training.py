@@ -103,11 +103,15 @@ def test_train_reward_shapes_training_only(motion) -> None:
     assert TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
     venv = _make_vec_env(cfg, motion)
     try:
+        venv.seed(0)  # else the random start phase comes from OS entropy (SB3 seeds it in learn)
         venv.reset()
         rng = np.random.default_rng(0)
-        _, reward, _, infos = venv.step(rng.uniform(-1, 1, (1, 15)).astype(np.float32))
-        assert infos[0]["reward_velocity"] == 1.0  # k_velocity 0: exp(0) whatever the velocity error
-        assert infos[0]["error_velocity"] > 0
+        errors = []
+        for _ in range(5):
+            _, _, _, infos = venv.step(rng.uniform(-1, 1, (1, 15)).astype(np.float32))
+            assert infos[0]["reward_velocity"] == 1.0  # k_velocity 0: exp(0) whatever the velocity error
+            errors.append(infos[0]["error_velocity"])
+        assert max(errors) > 0
     finally:
         venv.close()
     shaped, plain = train(cfg, motion), train(tiny(total_steps=0), motion)
