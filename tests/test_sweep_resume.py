@@ -27,8 +27,16 @@ def _rows(folder: Path) -> list[dict]:
     return pq.read_table(path).to_pylist() if path.exists() else []
 
 
+def _default_sigint() -> None:
+    # A shell runs background jobs (`make test &`, nohup) with SIGINT ignored, the child
+    # inherits that, and Python then never raises KeyboardInterrupt: give the sweep the
+    # disposition an interactive Ctrl-C would meet.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_and_wait_for_rows(cmd: list[str], folder: Path, rows: int) -> subprocess.Popen:
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     deadline = time.monotonic() + TIMEOUT_S
     while len(_rows(folder)) < rows:
         assert proc.poll() is None, f"sweep ended early: {proc.communicate()}"
@@ -73,8 +81,6 @@ def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
 
 
 def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
-    # 12 trials of 1.5 s, two at a time: ~7 s of sweep still to run when the first row appears
-    # (with 6, a CI run once saw the sweep finish before the signal arrived: exit 0).
     spec, out = _spec(tmp_path, "pd-int", trials=12), tmp_path / "out"
     folder = out / "pd-int"
     proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
