@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import optuna
+import pyarrow as pa
 import pyarrow.parquet as pq
 from optuna.trial import TrialState
 from sweep_helpers import tiny_pd, write_spec
@@ -24,7 +25,9 @@ def _sweep_cmd(spec: Path, out_root: Path) -> list[str]:
 
 def _rows(folder: Path) -> list[dict]:
     path = folder / "trials.parquet"
-    return pq.read_table(path).to_pylist() if path.exists() else []
+    # Read the bytes once: pq.read_table(path) opens the file twice (footer, then pages), and
+    # the sweep may rename a new version over it in between.
+    return pq.read_table(pa.BufferReader(path.read_bytes())).to_pylist() if path.exists() else []
 
 
 def _default_sigint() -> None:
