@@ -158,7 +158,10 @@ def read_table(path: Path, schema: pa.Schema) -> pa.Table:
     """Read a results table; an absent file is an empty table with the schema."""
     if not path.exists():
         return schema.empty_table()
-    return pq.read_table(path, schema=schema)
+    # One open file: pq.read_table(path) opens it twice (footer, then pages), and a running sweep
+    # may rename a new version over it in between; an open handle keeps reading one version.
+    with path.open("rb") as f:
+        return pq.read_table(f, schema=schema)
 
 
 class ResultStore:

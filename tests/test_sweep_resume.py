@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 import optuna
-import pyarrow as pa
-import pyarrow.parquet as pq
 from optuna.trial import TrialState
 from sweep_helpers import tiny_pd, write_spec
+
+from orchestrator.results import TRIALS_FILE, TRIALS_SCHEMA, read_table
 
 TIMEOUT_S = 150
 
@@ -24,10 +24,7 @@ def _sweep_cmd(spec: Path, out_root: Path) -> list[str]:
 
 
 def _rows(folder: Path) -> list[dict]:
-    path = folder / "trials.parquet"
-    # Read the bytes once: pq.read_table(path) opens the file twice (footer, then pages), and
-    # the sweep may rename a new version over it in between.
-    return pq.read_table(pa.BufferReader(path.read_bytes())).to_pylist() if path.exists() else []
+    return read_table(folder / TRIALS_FILE, TRIALS_SCHEMA).to_pylist()
 
 
 def _default_sigint() -> None:
