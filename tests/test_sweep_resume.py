@@ -63,7 +63,11 @@ def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
     storage = f"sqlite:///{folder / 'study.db'}"
     study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
     running = {t.user_attrs["sila_trial_id"] for t in study.trials if t.state == TrialState.RUNNING}
-    assert running and not running & set(before), "the kill should leave unrecorded trials running"
+    # The driver asks replacements before it writes a row, so the kill leaves unrecorded trials
+    # RUNNING. A trial can also be recorded but still RUNNING, if the kill fell between its
+    # Parquet row (written first) and Optuna's tell; resume must keep that row, not re-run it.
+    unrecorded = running - set(before)
+    assert unrecorded, "the kill should leave unrecorded trials running"
 
     done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
     assert done.returncode == 0, done.stderr
@@ -74,7 +78,7 @@ def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
     for tid, row in before.items():  # finished trials were kept, not run again
         again = next(r for r in after if r["trial_id"] == tid)
         assert again["ended_at"] == row["ended_at"] and again["kp"] == row["kp"]
-    assert running <= set(ids), "trials that were running are re-run under the same id"
+    assert unrecorded <= set(ids), "unrecorded running trials are re-run under the same id"
     study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
     assert sum(t.state == TrialState.COMPLETE for t in study.trials) == 6
     assert not [t for t in study.trials if t.state in (TrialState.RUNNING, TrialState.WAITING)]
@@ -94,3 +98,29 @@ def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
     assert done.returncode == 0, done.stderr
     ids = [r["trial_id"] for r in _rows(folder)]
     assert len(ids) == 12 and len(set(ids)) == 12
+
+
+def test_recover_tells_recorded_trials_and_requeues_unrecorded_ones(tmp_path: Path):
+    # The two states a SIGKILL can leave, made on purpose rather than by timing: trial 0 has its
+    # Parquet row but was never told (killed between the two), trial 1 has no row.
+    from optuna.distributions import FloatDistribution
+
+    from orchestrator.optuna_backend import OptunaStudy
+
+    def open_study() -> OptunaStudy:
+        return OptunaStudy(tmp_path / "study.db", "s", "maximize", {"kp": FloatDistribution(0.0, 1.0)}, seed=0,
+                           id_prefix="b1")
+
+    first = open_study()
+    recorded, unrecorded = first.ask(), first.ask()
+    del first  # the "killed" run: both trials stay RUNNING in the study
+
+    again = open_study()
+    requeued = again.recover({recorded.trial_id: {"status": "complete", "objective": 1234.5}})
+    assert requeued == [unrecorded.trial_id]
+    by_number = {t.number: t for t in again.study.trials}
+    assert by_number[recorded.number].state == TrialState.COMPLETE
+    assert by_number[recorded.number].value == 1234.5
+    assert by_number[unrecorded.number].state == TrialState.FAIL
+    rerun = again.ask()  # the enqueued re-run: same id, same parameters
+    assert (rerun.trial_id, rerun.params) == (unrecorded.trial_id, unrecorded.params)
