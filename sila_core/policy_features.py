@@ -10,6 +10,10 @@ Feature sets:
     none       the env's observation as is (OBS_SIZE values): the paper's policy input
     reference  + (reference pose at the next control time - current angles) (15)
                + reference velocity at the next control time (15)
+    tracking   only what a tracking controller needs, instead of the env's observation (46):
+               phase, joint velocities, and the two reference vectors above. The link
+               positions and orientations (120 of the 151 values) are functions of the angles,
+               which the pose error already carries relative to the reference.
 """
 
 from __future__ import annotations
@@ -22,16 +26,20 @@ import numpy as np
 from sila_core.env import OBS_SIZE, ImitationEnv
 from sila_core.hand_model import NUM_JOINTS
 
-FEATURE_SETS: tuple[str, ...] = ("none", "reference")
+FEATURE_SETS: tuple[str, ...] = ("none", "reference", "tracking")
 _EXTRA = {"none": 0, "reference": 2 * NUM_JOINTS}
+_TRACKING_SIZE = 1 + 3 * NUM_JOINTS
+_VELOCITIES = slice(1 + NUM_JOINTS, 1 + 2 * NUM_JOINTS)
 
 
 def observation_size(features: str) -> int:
-    return OBS_SIZE + _EXTRA[features]
+    return _TRACKING_SIZE if features == "tracking" else OBS_SIZE + _EXTRA[features]
 
 
 def observation_layout(features: str) -> str:
     """A name for the policy's input layout; saved policies are refused for another one."""
+    if features == "tracking":
+        return f"sila-tracking-v1/{_TRACKING_SIZE}"
     base = f"sila-obs-v1/{OBS_SIZE}"
     return base if features == "none" else f"{base}+{features}{_EXTRA[features]}"
 
@@ -46,7 +54,10 @@ def reference_features(env: ImitationEnv, observation: np.ndarray) -> np.ndarray
 def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str) -> np.ndarray:
     if features == "none":
         return np.asarray(observation, dtype=np.float32)
-    return np.concatenate([np.asarray(observation, dtype=np.float32), reference_features(env, observation)])
+    obs = np.asarray(observation, dtype=np.float32)
+    if features == "tracking":
+        return np.concatenate([obs[:1], obs[_VELOCITIES], reference_features(env, observation)])
+    return np.concatenate([obs, reference_features(env, observation)])
 
 
 class ActionRepeat(gym.Wrapper):
@@ -78,11 +89,15 @@ class FeatureWrapper(gym.ObservationWrapper):
     def __init__(self, env: gym.Env, features: str) -> None:
         super().__init__(env)
         self.features = features
-        n = _EXTRA[features]
         base = env.observation_space
         assert isinstance(base, gym.spaces.Box)
-        low = np.concatenate([base.low, np.full(n, -np.inf, dtype=np.float32)])
-        high = np.concatenate([base.high, np.full(n, np.inf, dtype=np.float32)])
+        if features == "tracking":
+            low = np.concatenate([base.low[:1], base.low[_VELOCITIES], np.full(2 * NUM_JOINTS, -np.inf, np.float32)])
+            high = np.concatenate([base.high[:1], base.high[_VELOCITIES], np.full(2 * NUM_JOINTS, np.inf, np.float32)])
+        else:
+            n = _EXTRA[features]
+            low = np.concatenate([base.low, np.full(n, -np.inf, dtype=np.float32)])
+            high = np.concatenate([base.high, np.full(n, np.inf, dtype=np.float32)])
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
 
     def observation(self, observation: Any) -> np.ndarray:

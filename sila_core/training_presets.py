@@ -7,7 +7,6 @@ resolved config round-trips through JSON.
 from __future__ import annotations
 
 import copy
-from dataclasses import replace
 from typing import Any
 
 from sila_core.env import EnvConfig
@@ -70,15 +69,21 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "n_envs": 8,
         "normalize_observations": True,
         "env": _FAST_ENV,
-        "policy_features": "reference",
+        # The 46 "tracking" inputs instead of the 181 "reference" ones (env observation + the
+        # reference vectors). Letter A, seed 0, two runs at a time: "reference" with the
+        # train_reward below at k_velocity 0.01 / w 0.5 wandered 1923-1950 after 200k steps
+        # (1935.0 at 200k); "tracking" with the same reward 1948.5 at 220k, then flat (1947.2
+        # at 570 s); "tracking" with the paper's reward rose slower but went on, 1956.7 at 599 s.
+        "policy_features": "tracking",
         "eval_every": 20_000,
         # Exploration noise makes the joint velocities jitter; at the paper's k_velocity 0.1 the
         # velocity term is then ~0 whatever the action, so the policy learns pose at the cost of
         # velocity (letter A, 4-step action repeat: velocity sum 65.8 -> 44.7 in 200k steps
-        # while pose rose). Training with k_velocity 0.01 and a larger weight keeps it visible.
-        # Letter A at 200k steps, deterministic score: this preset 1935.0 (velocity 83.0); the
-        # same with the paper's reward and log-std -1.5, clipped bounds: 1926.2.
-        "train_reward": {"k_velocity": 0.01, "w_velocity": 0.5},
+        # while pose rose). A softer velocity term keeps it visible. How soft matters on letter
+        # D (retargeting 1910.2), "tracking" inputs: with the paper's reward the score first
+        # passed retargeting at 113 s and reached 1937.9 at 413 s; with k_velocity 0.03 and
+        # weight 0.15 (this preset) 1948.0 at 413 s.
+        "train_reward": {"k_velocity": 0.03, "w_velocity": 0.15},
         # Otherwise the NOTES prototype's values, with exploration std e^-2 = 0.14 of the action
         # unit (0.041 rad) and a short horizon (gamma 0.95 ~ 20 steps). Tried and worse, letter
         # A unless said: log-std -3.5 (1465 at 50k: collapses); gSDE, log-std -5 (1755 at 100k);
@@ -120,11 +125,18 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # Earlier, with "auto": SB3 defaults + residual 0.3 + 1/8 updates per step 1862-1885 at
         # 10k-30k; reference features, reward centring, a 500-update critic burn-in, residual
         # scale 0.1 and the actor at 0.3x the critic's rate each removed an early decline.
-        "hidden_sizes": (256, 256),
+        # Then the inputs and the net (letter A, seed 0, score at ~120k steps / at the 10-minute
+        # mark, two runs at a time): 256/256 on the 181 "reference" inputs, the preset above,
+        # 1948.8 at 140k (only 160k steps in 10 min: an update took 28 ms); 128/128, same
+        # inputs, 1949.1 at 120k, 650 s; 128/128 on the 46 "tracking" inputs 1943.2 / 1944.7
+        # (scale 0.1); the same with residual scale 0.3 1945.8 / 1955.6 at 280k (592 s).
+        # Scale 0.1 also caps the policy: a linear feedback ref + 3(ref - q) with its residual
+        # clipped to 0.1 rad scores 1958.6 on E, below E's half-gap (1959.4); unclipped 1966.0.
+        "hidden_sizes": (128, 128),
         "n_envs": 2,
         "normalize_observations": True,
-        "env": replace(_FAST_ENV, residual_scale=0.1),
-        "policy_features": "reference",
+        "env": _FAST_ENV,
+        "policy_features": "tracking",
         "reward_offset": 1.0,
         "train_reward": {"k_velocity": 0.01, "w_velocity": 0.5},
         "eval_every": 20_000,

@@ -18,6 +18,7 @@ from orchestrator.cli import main
 from sila_core.errors import ConfigError, PolicyError
 from sila_core.evaluation import evaluate
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
+from sila_core.policy_features import observation_size
 from sila_core.training import (
     MODEL_FILE,
     PolicyController,
@@ -138,7 +139,7 @@ def test_save_load_evaluate_gives_the_identical_score(motion, tmp_path: Path) ->
     assert result.model_path == tmp_path / MODEL_FILE and result.model_path.is_file()
     assert evaluate_policy(result.model_path, motion, cfg.eval_steps).total == result.final_reward
     model, normalizer = load_policy(result.model_path)
-    assert normalizer is not None and normalizer.mean.shape == (151 + 30,)  # + reference features
+    assert normalizer is not None and normalizer.mean.shape == (observation_size(cfg.policy_features),)
     PPO.load(result.model_path)  # a plain SB3 zip
     curve = read_curve(tmp_path / "curve.parquet")
     assert [c.reward for c in curve] == [c.reward for c in result.curve]

@@ -1,0 +1,46 @@
+"""Policy input feature sets (sila_core.policy_features): shapes, contents and the env contract."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from sila_core.env import OBS_SIZE, EnvConfig, ImitationEnv
+from sila_core.hand_model import NUM_JOINTS
+from sila_core.motion import load_motion, shipped_motion_path
+from sila_core.policy_features import FEATURE_SETS, FeatureWrapper, observation_layout, observation_size
+
+
+@pytest.fixture(scope="module")
+def motion():
+    return load_motion(shipped_motion_path("A"))
+
+
+@pytest.mark.parametrize("features", [f for f in FEATURE_SETS if f != "none"])
+def test_wrapped_env_passes_gymnasium_checks(motion, features: str) -> None:
+    env = FeatureWrapper(ImitationEnv(motion, EnvConfig(episode_steps=50)), features)
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == env.observation_space.shape == (observation_size(features),)
+
+
+def test_tracking_holds_phase_velocities_and_the_reference_vectors(motion) -> None:
+    raw = ImitationEnv(motion, EnvConfig(episode_steps=50))
+    env = FeatureWrapper(raw, "tracking")
+    env.reset(seed=3)
+    for _ in range(5):
+        obs, *_ = env.step(env.action_space.sample())
+    q, qd = raw.sim.joint_state()
+    ref_pose, ref_vel = motion.sample(raw.time + raw.dt)
+    assert obs.shape == (1 + 3 * NUM_JOINTS,)
+    assert obs[0] == pytest.approx(motion.phase(raw.time), abs=1e-6)
+    np.testing.assert_allclose(obs[1:16], qd, atol=1e-5)
+    np.testing.assert_allclose(obs[16:31], ref_pose - q, atol=1e-5)
+    np.testing.assert_allclose(obs[31:46], ref_vel, atol=1e-5)
+
+
+def test_layouts_name_each_feature_set_apart() -> None:
+    layouts = {observation_layout(f) for f in FEATURE_SETS}
+    assert len(layouts) == len(FEATURE_SETS)
+    assert observation_size("none") == OBS_SIZE and observation_size("reference") == OBS_SIZE + 2 * NUM_JOINTS
