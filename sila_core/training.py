@@ -53,7 +53,8 @@ from sila_core.training_presets import ALGOS, PRESETS, SB3_KWARGS, SPECIAL_KEYS,
 
 # Names the observation layout documented in sila_core.env; a policy saved for another layout
 # (another size or meaning of the observation vector) is refused at load time. Policies with
-# extra reference features (sila_core.policy_features) name them after a "+".
+# extra reference features name them after a "+"; the tracking inputs have a layout of their own
+# (sila_core.policy_features.observation_layout).
 OBS_LAYOUT = observation_layout("none")
 POLICY_META = "sila_policy.json"
 MODEL_FILE = "model.zip"
