@@ -27,19 +27,21 @@ from sila_core.env import OBS_SIZE, ImitationEnv
 from sila_core.hand_model import NUM_JOINTS
 
 FEATURE_SETS: tuple[str, ...] = ("none", "reference", "tracking")
-_EXTRA = {"none": 0, "reference": 2 * NUM_JOINTS}
-_TRACKING_SIZE = 1 + 3 * NUM_JOINTS
-_VELOCITIES = slice(1 + NUM_JOINTS, 1 + 2 * NUM_JOINTS)
+# Per feature set: which env observation values the policy keeps, and whether the two reference
+# vectors (2 x NUM_JOINTS values) follow them. "tracking" keeps the phase and the velocities.
+_KEPT: dict[str, Any] = {"none": slice(None), "reference": slice(None),
+                         "tracking": np.r_[0, 1 + NUM_JOINTS : 1 + 2 * NUM_JOINTS]}
+_EXTRA = {"none": 0, "reference": 2 * NUM_JOINTS, "tracking": 2 * NUM_JOINTS}
 
 
 def observation_size(features: str) -> int:
-    return _TRACKING_SIZE if features == "tracking" else OBS_SIZE + _EXTRA[features]
+    return np.arange(OBS_SIZE)[_KEPT[features]].size + _EXTRA[features]
 
 
 def observation_layout(features: str) -> str:
     """A name for the policy's input layout; saved policies are refused for another one."""
     if features == "tracking":
-        return f"sila-tracking-v1/{_TRACKING_SIZE}"
+        return f"sila-tracking-v1/{observation_size(features)}"
     base = f"sila-obs-v1/{OBS_SIZE}"
     return base if features == "none" else f"{base}+{features}{_EXTRA[features]}"
 
@@ -52,12 +54,10 @@ def reference_features(env: ImitationEnv, observation: np.ndarray) -> np.ndarray
 
 
 def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str) -> np.ndarray:
-    if features == "none":
-        return np.asarray(observation, dtype=np.float32)
     obs = np.asarray(observation, dtype=np.float32)
-    if features == "tracking":
-        return np.concatenate([obs[:1], obs[_VELOCITIES], reference_features(env, observation)])
-    return np.concatenate([obs, reference_features(env, observation)])
+    if features == "none":
+        return obs
+    return np.concatenate([obs[_KEPT[features]], reference_features(env, observation)])
 
 
 class ActionRepeat(gym.Wrapper):
@@ -91,13 +91,9 @@ class FeatureWrapper(gym.ObservationWrapper):
         self.features = features
         base = env.observation_space
         assert isinstance(base, gym.spaces.Box)
-        if features == "tracking":
-            low = np.concatenate([base.low[:1], base.low[_VELOCITIES], np.full(2 * NUM_JOINTS, -np.inf, np.float32)])
-            high = np.concatenate([base.high[:1], base.high[_VELOCITIES], np.full(2 * NUM_JOINTS, np.inf, np.float32)])
-        else:
-            n = _EXTRA[features]
-            low = np.concatenate([base.low, np.full(n, -np.inf, dtype=np.float32)])
-            high = np.concatenate([base.high, np.full(n, np.inf, dtype=np.float32)])
+        kept, n = _KEPT[features], _EXTRA[features]
+        low = np.concatenate([base.low[kept], np.full(n, -np.inf, dtype=np.float32)])
+        high = np.concatenate([base.high[kept], np.full(n, np.inf, dtype=np.float32)])
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
 
     def observation(self, observation: Any) -> np.ndarray:

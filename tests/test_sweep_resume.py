@@ -10,9 +10,11 @@ import time
 from pathlib import Path
 
 import optuna
+from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 from sweep_helpers import tiny_pd, write_spec
 
+from orchestrator.optuna_backend import OptunaStudy
 from orchestrator.results import TRIALS_FILE, TRIALS_SCHEMA, read_table
 
 TIMEOUT_S = 150
@@ -103,10 +105,6 @@ def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
 def test_recover_tells_recorded_trials_and_requeues_unrecorded_ones(tmp_path: Path):
     # The two states a SIGKILL can leave, made on purpose rather than by timing: trial 0 has its
     # Parquet row but was never told (killed between the two), trial 1 has no row.
-    from optuna.distributions import FloatDistribution
-
-    from orchestrator.optuna_backend import OptunaStudy
-
     def open_study() -> OptunaStudy:
         return OptunaStudy(tmp_path / "study.db", "s", "maximize", {"kp": FloatDistribution(0.0, 1.0)}, seed=0,
                            id_prefix="b1")
