@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import hashlib
+import json
 import math
 import multiprocessing
 import statistics
@@ -34,7 +36,7 @@ import pyarrow.parquet as pq
 
 from sila_core.evaluation import evaluate_retargeting
 from sila_core.motion import load_motion
-from sila_core.training import CurvePoint, TrainConfig, train
+from sila_core.training import CurvePoint, TrainConfig, git_commit, train
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_MOTIONS = REPO.parent / "shared" / "data" / "deepmimic_motions"
@@ -52,17 +54,28 @@ def score_at(curve: list[CurvePoint], seconds: float) -> float:
     return done[-1].reward if done else float("nan")
 
 
+def run_config(algo: str, seed: int, args: argparse.Namespace) -> TrainConfig:
+    overrides = {"n_envs": args.n_envs} if args.n_envs else {}
+    return TrainConfig.from_preset(
+        algo, args.preset, seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, **overrides
+    )
+
+
+def config_sha(config: TrainConfig) -> str:
+    """Names a run's resolved config: --resume reuses a stored run only if this matches."""
+    return hashlib.sha256(json.dumps(config.to_dict(), sort_keys=True).encode()).hexdigest()[:16]
+
+
 def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace, out: Path) -> tuple[dict, list[dict]]:
     budget = args.minutes * 60.0
     motion = load_motion(args.motion_dir / f"{letter}.txt")
-    overrides = {"n_envs": args.n_envs} if args.n_envs else {}
-    config = TrainConfig.from_preset(
-        algo, args.preset, seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, **overrides
-    )
+    config = run_config(algo, seed, args)
     # Stop at the first evaluation past the wall-clock budget.
     result = train(config, motion, out / f"{letter}-{algo}-{args.preset}-s{seed}",
                    on_evaluation=lambda p: p.wall_seconds >= budget)
-    return summarise(letter, algo, seed, result.curve, retarget, budget)
+    row, curve = summarise(letter, algo, seed, result.curve, retarget, budget)
+    row.update({"minutes": args.minutes, "config_sha": config_sha(config), "git_commit": git_commit()})
+    return row, curve
 
 
 def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarget: float,
@@ -161,6 +174,8 @@ def main() -> None:
     ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
     ap.add_argument("--motion-dir", type=Path, default=DEFAULT_MOTIONS)
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the runs already in --out whose config and --minutes match, train only the rest")
     ap.add_argument("--retabulate", action="store_true",
                     help="rebuild and print the table from the Parquet files in --out, training nothing")
     args = ap.parse_args()
@@ -174,7 +189,11 @@ def main() -> None:
     curves: list[dict] = []
     t0 = time.perf_counter()
     retargets = {L: evaluate_retargeting(load_motion(args.motion_dir / f"{L}.txt")).total for L in args.letters}
-    jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
+    all_jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
+    if args.resume:
+        runs, curves = stored_runs(args, all_jobs)
+    done = {(r["letter"], r["algo"], r["seed"]) for r in runs}
+    jobs = [job for job in all_jobs if job not in done]
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:
         futures = {pool.submit(run_one, L, algo, seed, retargets[L], args, run_dir): (L, algo, seed)
@@ -189,13 +208,32 @@ def main() -> None:
             # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
             pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
             pq.write_table(pa.Table.from_pylist(curves), args.out / "learning_curves.parquet")
-    order = {job: i for i, job in enumerate(jobs)}
+    order = {job: i for i, job in enumerate(all_jobs)}
     runs.sort(key=lambda r: order[(r["letter"], r["algo"], r["seed"])])
     rows = table_rows(runs, args.algos)
     pq.write_table(pa.Table.from_pylist(rows), args.out / "learning_table.parquet")
     print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
     print_table(rows, args.algos, args.minutes)
+
+
+def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> tuple[list[dict], list[dict]]:
+    """Runs (and their curves) already in --out that this invocation would repeat exactly."""
+    if not (args.out / "learning_runs.parquet").is_file():
+        return [], []
+    wanted = {(algo, seed): config_sha(run_config(algo, seed, args)) for _, algo, seed in jobs}
+    kept = []
+    for r in pq.read_table(args.out / "learning_runs.parquet").to_pylist():
+        key = (r["letter"], r["algo"], r["seed"])
+        if key in jobs and r.get("minutes") == args.minutes and r.get("config_sha") == wanted[key[1:]]:
+            kept.append(r)
+        else:
+            print(f"--resume: not reusing {key} (another config, budget or selection)", flush=True)
+    keys = {(r["letter"], r["algo"], r["seed"]) for r in kept}
+    curves = [c for c in pq.read_table(args.out / "learning_curves.parquet").to_pylist()
+              if (c["letter"], c["algo"], c["seed"]) in keys]
+    print(f"--resume: reusing {len(kept)} run(s) from {args.out}", flush=True)
+    return kept, curves
 
 
 def retabulate(args: argparse.Namespace) -> None:
@@ -207,6 +245,7 @@ def retabulate(args: argparse.Namespace) -> None:
                if (c["letter"], c["algo"], c["seed"]) == (r["letter"], r["algo"], r["seed"])]
         row, _ = summarise(r["letter"], r["algo"], r["seed"], pts, r["retargeting"], 60.0 * args.minutes)
         row["steps_per_s"] = r["steps_per_s"]  # needs the eval seconds, which only the run row kept
+        row.update({k: r[k] for k in ("minutes", "config_sha", "git_commit") if k in r})
         runs.append(row)
     algos = [a for a in args.algos if any(r["algo"] == a for r in runs)]
     table = table_rows(runs, algos)

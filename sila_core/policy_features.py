@@ -32,6 +32,12 @@ FEATURE_SETS: tuple[str, ...] = ("none", "reference", "tracking")
 _KEPT: dict[str, Any] = {"none": slice(None), "reference": slice(None),
                          "tracking": np.r_[0, 1 + NUM_JOINTS : 1 + 2 * NUM_JOINTS]}
 _EXTRA = {"none": 0, "reference": 2 * NUM_JOINTS, "tracking": 2 * NUM_JOINTS}
+# Where each joint's values sit in the "tracking" inputs (sila_core.joint_policy reads them):
+# the phase, then per joint its velocity, reference pose - angle, and reference velocity.
+TRACKING_PHASE_INDEX = 0
+TRACKING_JOINT_CHANNELS: tuple[slice, ...] = tuple(
+    slice(1 + k * NUM_JOINTS, 1 + (k + 1) * NUM_JOINTS) for k in range(3)
+)
 
 
 def observation_size(features: str) -> int:

@@ -77,6 +77,10 @@ class TrainConfig:
     seed: int = 0
     n_envs: int = 2
     hidden_sizes: tuple[int, ...] = (256, 256)
+    # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
+    # these sizes shared by the joints, each reading its own inputs (sila_core.joint_policy;
+    # needs policy_features "tracking"); the critic keeps hidden_sizes.
+    per_joint_actor: tuple[int, ...] | None = None
     # SB3 constructor kwargs (learning_rate, n_steps, batch_size, gamma, ...), plus the keys of
     # training_presets.SPECIAL_KEYS that SiLa routes itself (log_std_init, weight_decay, ...).
     algo_params: Mapping[str, Any] = field(default_factory=dict)
@@ -117,6 +121,13 @@ class TrainConfig:
         if not hs or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hs):
             raise ConfigError(f"hidden_sizes: {self.hidden_sizes!r}, expected a non-empty list of positive integers")
         object.__setattr__(self, "hidden_sizes", hs)
+        if self.per_joint_actor is not None:
+            pj = tuple(self.per_joint_actor) if isinstance(self.per_joint_actor, (list, tuple)) else None
+            if not pj or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in pj):
+                raise ConfigError(
+                    f"per_joint_actor: {self.per_joint_actor!r}, expected null or a non-empty list of positive integers"
+                )
+            object.__setattr__(self, "per_joint_actor", pj)
         if not isinstance(self.env, EnvConfig):
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
         if self.policy_features not in FEATURE_SETS:
@@ -144,6 +155,13 @@ class TrainConfig:
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "learning_starts" else 1)):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
         object.__setattr__(self, "algo_params", _freeze(self.algo_params))
+        if self.per_joint_actor is not None:
+            if self.policy_features != "tracking":
+                raise ConfigError(
+                    f"per_joint_actor: needs policy_features 'tracking' (per-joint inputs), got {self.policy_features!r}"
+                )
+            if self.algo_params.get("use_sde"):
+                raise ConfigError("per_joint_actor: not available with algo_params.use_sde, expected use_sde false")
 
     # ---- construction ------------------------------------------------------------------
     @classmethod
@@ -178,6 +196,7 @@ class TrainConfig:
             "seed": self.seed,
             "n_envs": self.n_envs,
             "hidden_sizes": list(self.hidden_sizes),
+            "per_joint_actor": None if self.per_joint_actor is None else list(self.per_joint_actor),
             "algo_params": dict(self.algo_params),
             "env": self.env.to_dict(),
             "normalize_observations": self.normalize_observations,
@@ -205,8 +224,9 @@ class TrainConfig:
         if isinstance(data.get("train_reward"), Mapping):
             reject_unknown_keys("train_reward", data["train_reward"], RewardConfig)
             data["train_reward"] = RewardConfig(**data["train_reward"])
-        if isinstance(data.get("hidden_sizes"), list):
-            data["hidden_sizes"] = tuple(data["hidden_sizes"])
+        for key in ("hidden_sizes", "per_joint_actor"):
+            if isinstance(data.get(key), list):
+                data[key] = tuple(data[key])
         try:
             return cls(**data)
         except TypeError as exc:  # e.g. a value of the wrong kind deep inside EnvConfig
@@ -474,7 +494,13 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     actor_delay = int(params.pop("actor_delay_updates", 0))
     actor_lr_scale = float(params.pop("actor_lr_scale", 1.0))
     klass = _residual_sac_class() if config.algo == "sac" else _algo_class(config.algo)
-    model = klass("MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
+    policy: Any = "MlpPolicy"
+    if config.per_joint_actor is not None:
+        from sila_core import joint_policy
+
+        policy = joint_policy.PerJointSACPolicy if config.algo == "sac" else joint_policy.PerJointActorCriticPolicy
+        policy_kwargs["joint_net_arch"] = list(config.per_joint_actor)
+    model = klass(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
     # A logger with no outputs: SB3's default creates an empty SB3-<date> folder in /tmp per learn().
     from stable_baselines3.common.logger import Logger
 

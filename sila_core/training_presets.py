@@ -63,7 +63,9 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
     },
     ("ppo", "fast"): {
+        # Critic 256/256; the actor is one 64/64 MLP shared by the joints (sila_core.joint_policy).
         "hidden_sizes": (256, 256),
+        "per_joint_actor": (64, 64),
         # 8 envs in one process: one policy forward per 8 env steps (2,236 env steps/s on
         # letter A against 1,395 with 2 envs); n_steps 512 keeps the 4,096-step rollout.
         "n_envs": 8,
