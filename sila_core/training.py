@@ -313,14 +313,29 @@ class PolicyController:
         self._held = np.zeros(NUM_JOINTS)
 
     def action(self, policy_obs: np.ndarray) -> np.ndarray:
-        """The deterministic action for a policy observation (env observation + features)."""
+        """The deterministic action for a policy observation (env observation + features).
+
+        The same numbers as `model.predict(obs, deterministic=True)` (tested), without its
+        per-call overhead: predict switches every module's training mode and builds a
+        distribution object each call, 1.7 ms of a 2.3 ms evaluation step for PPO.
+        """
+        import torch
+
         obs = self.normalizer(policy_obs) if self.normalizer is not None else np.asarray(policy_obs, dtype=np.float32)
-        action, _ = self.model.predict(obs, deterministic=True)
+        policy = self.model.policy
+        with torch.no_grad():
+            obs_t = torch.as_tensor(obs, dtype=torch.float32, device=policy.device).reshape(1, -1)
+            action = _deterministic_action(policy, obs_t).cpu().numpy().reshape(policy.action_space.shape)
+        if policy.squash_output:
+            action = policy.unscale_action(action)
+        else:
+            action = np.clip(action, policy.action_space.low, policy.action_space.high)
         return np.asarray(action, dtype=np.float64)
 
     def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
         if env is not self._env:  # a new episode (evaluate() makes a fresh env each time)
             self._env, self._count = env, 0
+            self.model.policy.set_training_mode(False)  # as predict() does; learn() may have changed it
         if self._count % self.action_repeat == 0:
             self._held = self.action(policy_observation(env, observation, self.features))
         self._count += 1
@@ -328,6 +343,23 @@ class PolicyController:
 
     def __iter__(self):  # noqa: ANN204 - tuple-style unpacking (model, normalizer)
         return iter((self.model, self.normalizer))
+
+
+def _deterministic_action(policy: Any, obs: Any) -> Any:
+    """The policy's deterministic action before clipping/unscaling: SB3's `_predict`, with the
+    mean taken straight from the network where SB3 would build a distribution for it."""
+    import torch
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.sac.policies import SACPolicy
+
+    if isinstance(policy, ActorCriticPolicy) and isinstance(policy.action_dist, DiagGaussianDistribution):
+        features = policy.extract_features(obs, policy.pi_features_extractor)
+        return policy.action_net(policy.mlp_extractor.forward_actor(features))
+    if isinstance(policy, SACPolicy) and not policy.actor.use_sde:
+        mean, _, _ = policy.actor.get_action_dist_params(obs)
+        return torch.tanh(mean)  # the squashed Gaussian's mode
+    return policy._predict(obs, deterministic=True)
 
 
 def _algo_class(algo: str) -> Any:

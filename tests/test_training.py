@@ -284,3 +284,27 @@ def test_cli_train_then_evaluate_policy(tmp_path: Path, capsys) -> None:
     capsys.readouterr()
     assert main(["evaluate", "--policy", str(out / "model.zip"), str(MOTION_PATH), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["total"] == pytest.approx(final, abs=1e-9)
+
+
+@pytest.mark.parametrize(("algo", "per_joint_actor"), [("ppo", None), ("ppo", (16,)), ("sac", None), ("sac", (16,))])
+def test_policy_controller_action_is_sb3_predict(motion, algo: str, per_joint_actor) -> None:
+    """The controller computes the mean action itself (predict's overhead dominated evaluations)."""
+    import torch
+
+    from sila_core.training import _build_model, _make_vec_env
+
+    cfg = tiny(algo, policy_features="tracking", per_joint_actor=per_joint_actor)
+    venv = _make_vec_env(cfg, motion)
+    try:
+        model = _build_model(cfg, venv)
+        head = model.policy.action_net if algo == "ppo" else model.policy.actor.mu
+        torch.nn.init.normal_(head.weight, std=0.5)  # actions well away from 0, some clipped
+        ctrl = PolicyController(model, None, cfg.env, features=cfg.policy_features)
+        model.policy.set_training_mode(False)
+        rng = np.random.default_rng(1)
+        for _ in range(20):
+            obs = rng.normal(size=observation_size(cfg.policy_features)).astype(np.float32)
+            expected, _ = model.predict(obs, deterministic=True)
+            np.testing.assert_array_equal(ctrl.action(obs), expected.astype(np.float64))
+    finally:
+        venv.close()
