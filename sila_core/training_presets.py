@@ -63,7 +63,12 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
     },
     ("ppo", "fast"): {
-        # Critic 256/256; the actor is one 64/64 MLP shared by the joints (sila_core.joint_policy).
+        # Critic 256/256; the actor is one 64/64 MLP shared by the 15 joints, each reading its own
+        # tracking inputs (sila_core.joint_policy). Letter D, seed 0, two runs at a time, against
+        # a 256/256 MLP actor with the same values: 1927.9 at 140k steps / 133 s and 1950.1 at
+        # 380k / 312 s, where the MLP actor's 3 seeds scored 1947.5 (median) after 10 minutes.
+        # Tried with it: gamma 0.9, gae_lambda 0.9, 10 epochs (1944.8 at 280k / 297 s: no better
+        # per step, slower per second); learning rate 6e-4 (1940.7 at 200k, ~same per step).
         "hidden_sizes": (256, 256),
         "per_joint_actor": (64, 64),
         # 8 envs in one process: one policy forward per 8 env steps (2,236 env steps/s on
@@ -86,15 +91,21 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # passed retargeting at 113 s and reached 1937.9 at 413 s; with k_velocity 0.03 and
         # weight 0.15 (this preset) 1948.0 at 413 s.
         "train_reward": {"k_velocity": 0.03, "w_velocity": 0.15},
-        # Otherwise the NOTES prototype's values, with exploration std e^-2 = 0.14 of the action
-        # unit (0.041 rad) and a short horizon (gamma 0.95 ~ 20 steps). Tried and worse, letter
+        # Exploration std e^-1 = 0.37 of the action unit (0.11 rad) with the per-joint actor.
+        # Letter D, seed 0, two runs at a time, score at ~100k steps / the best by ~380 s:
+        #   log-std -2.0   1920.9 / 1950.1 (still rising slowly)
+        #   log-std -1.5   1927.8 / 1952.4
+        #   log-std -1.0   1941.0 / 1957.6, flat at 1956.9-1957.6 from 290 s to 380 s (preset)
+        #   log-std -0.5   1956.7 at 91 s, then down to 1935.2 at 272 s (the velocity term fell)
+        # Otherwise the NOTES prototype's values, with a short horizon (gamma 0.95 ~ 20 steps).
+        # Tried and worse (MLP actor, log-std -2), letter
         # A unless said: log-std -3.5 (1465 at 50k: collapses); gSDE, log-std -5 (1755 at 100k);
         # target_kl 0.005 (B: 1952 at 50k); a 10-rollout value-net warm-up before any policy
         # update (B: 1974 at 25k, then 1960 at 100k); 2- or 4-step action repeat (1912 / 1895 at
         # 200k); lr 1e-3 with n_steps 512 (1477 at 15k); 8-step action repeat (1856 at 60k).
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 512, "batch_size": 256, "n_epochs": 5,
-            "log_std_init": -2.0,
+            "log_std_init": -1.0,
         },
     },
     ("sac", "paper"): {
@@ -134,6 +145,12 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # (scale 0.1); the same with residual scale 0.3 1945.8 / 1955.6 at 280k (592 s).
         # Scale 0.1 also caps the policy: a linear feedback ref + 3(ref - q) with its residual
         # clipped to 0.1 rad scores 1958.6 on E, below E's half-gap (1959.4); unclipped 1966.0.
+        # Tried after: a per-joint actor (one 64/64 MLP shared by the joints, as PPO's) with the
+        # 128/128 critics, letter D seed 0. Per step it learns faster (1933.4 at 40k steps and
+        # 1945.8 at 80k, against 1916.3 at 40k and 1944.4 at 160k), but an update costs 18.0 ms
+        # at batch 256 against 10.6 ms: 280 env steps/s and 1945.8 after 10 minutes, where this
+        # preset's median was 1947.8. Batch 128 (11.3 ms) fell back from 1936.7 at 100k to
+        # 1932.9 at 130k. The log-std head's bias at -1.5 instead of -3: 1918.8 at 80k.
         "hidden_sizes": (128, 128),
         "n_envs": 2,
         "normalize_observations": True,

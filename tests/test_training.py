@@ -181,16 +181,26 @@ def test_action_repeat_holds_the_policy_action(motion) -> None:
     result = train(cfg, motion)
     assert result.steps >= 256 and result.steps % 4 == 0
 
-    class Count:
+    class Count(PolicyController):
         calls = 0
 
-        def predict(self, obs, deterministic=True):
+        def action(self, policy_obs: np.ndarray) -> np.ndarray:
             Count.calls += 1
-            return np.zeros(15, dtype=np.float32), None
+            return np.zeros(15)
 
-    ctrl = PolicyController(Count(), None, cfg.env, features=cfg.policy_features, action_repeat=4)
+    ctrl = Count(result_model(cfg, motion), None, cfg.env, features=cfg.policy_features, action_repeat=4)
     evaluate(ctrl, motion, 20, cfg.env)
     assert Count.calls == 5
+
+
+def result_model(cfg: TrainConfig, motion: ReferenceMotion):
+    from sila_core.training import _build_model, _make_vec_env
+
+    venv = _make_vec_env(cfg, motion)
+    try:
+        return _build_model(cfg, venv)
+    finally:
+        venv.close()
 
 
 def test_a_crash_leaves_the_last_checkpoint_and_the_curve_so_far(motion, tmp_path: Path) -> None:
