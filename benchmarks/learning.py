@@ -11,6 +11,7 @@ counts it as never); training steps/s. Wall seconds include the periodic evaluat
     python benchmarks/learning.py                       # the full benchmark: hours
     python benchmarks/learning.py --letters A --seeds 0 --minutes 5 --algos ppo
     python benchmarks/learning.py --jobs 2              # two runs at a time, one core each
+    python benchmarks/learning.py --jobs 2 --resume     # go on with the runs an earlier sitting left
 
 Each run trains in one process with one torch thread (the fast presets step their envs in
 process), so on a 2-core machine --jobs 2 halves the benchmark's time without sharing a core.
