@@ -3,8 +3,8 @@
 For each letter, algorithm and seed, one training runs for a wall-clock budget (--minutes),
 evaluated with the fixed 2000-step protocol every --eval-every env steps. The table gives, per
 letter: retargeting; per algorithm the score at the budget (the last evaluation that finished
-within it) and at 2 minutes (median and
-min-max over seeds); env steps and wall seconds to first beat retargeting and to close half
+within it: model.zip; median and min-max over seeds), the best evaluation within the budget
+(best_model.zip, which train() keeps; median), the score at 2 minutes (median); env steps and wall seconds to first beat retargeting and to close half
 of the gap to 2000 (median over seeds, '-' where a seed never got there: then the median
 counts it as never); training steps/s. Wall seconds include the periodic evaluations.
 
@@ -90,7 +90,7 @@ def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarg
     row = {
         "letter": letter, "algo": algo, "seed": seed, "retargeting": retarget,
         "final": final.reward, "final_steps": final.steps, "final_seconds": final.wall_seconds,
-        "at_2min": score_at(curve, EARLY_SECONDS), "best": max(c.reward for c in curve),
+        "at_2min": score_at(curve, EARLY_SECONDS), "best": max(c.reward for c in within),
         "beat_steps": beat.steps if beat else None, "beat_seconds": beat.wall_seconds if beat else None,
         "half_steps": closed.steps if closed else None, "half_seconds": closed.wall_seconds if closed else None,
         "steps_per_s": last.steps / train_s if train_s > 0 else float("nan"),
@@ -124,6 +124,8 @@ def table_rows(runs: list[dict], algos: list[str]) -> list[dict]:
             row[f"{algo}_median"] = statistics.median(finals)
             row[f"{algo}_min"], row[f"{algo}_max"] = min(finals), max(finals)
             row[f"{algo}_2min_median"] = statistics.median(early)
+            # best_model.zip: the best evaluation within the budget (train() keeps that checkpoint).
+            row[f"{algo}_best_median"] = statistics.median([r["best"] for r in rs])
             for key in ("beat_steps", "beat_seconds", "half_steps", "half_seconds"):
                 row[f"{algo}_{key}"] = _median_or_never([r[key] for r in rs])
             row[f"{algo}_steps_per_s"] = statistics.median([r["steps_per_s"] for r in rs])
@@ -140,17 +142,18 @@ def print_table(rows: list[dict], algos: list[str], minutes: float) -> str:
     head = ["letter", "retargeting"]
     for a in algos:
         A = a.upper()
-        head += [f"{A} @{minutes:g}min median (min-max)", f"{A} @2min", f"{A} >retarget steps / s",
+        head += [f"{A} @{minutes:g}min median (min-max)", f"{A} best ckpt", f"{A} @2min", f"{A} >retarget steps / s",
                  f"{A} half-gap steps / s", f"{A} steps/s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["letter"], f"{r['retargeting']:.1f}"]
         for a in algos:
             if f"{a}_median" not in r:
-                cells += ["-"] * 5
+                cells += ["-"] * 6
                 continue
             cells += [
                 f"{r[f'{a}_median']:.1f} ({r[f'{a}_min']:.1f}-{r[f'{a}_max']:.1f})",
+                _fmt(r.get(f"{a}_best_median"), ".1f"),
                 _fmt(r[f"{a}_2min_median"], ".1f"),
                 f"{_fmt(r[f'{a}_beat_steps'])} / {_fmt(r[f'{a}_beat_seconds'])}",
                 f"{_fmt(r[f'{a}_half_steps'])} / {_fmt(r[f'{a}_half_seconds'])}",
