@@ -146,6 +146,15 @@ class TrainConfig:
             raise ConfigError(
                 f"algo_params: unknown key(s) {', '.join(unknown)} for {self.algo}, expected some of {', '.join(sorted(allowed))}"
             )
+        anneal = [k for k in ("log_std_init", "log_std_final", "log_std_anneal_steps") if k in self.algo_params]
+        if ("log_std_final" in anneal or "log_std_anneal_steps" in anneal) and len(anneal) < 3:
+            raise ConfigError(
+                "algo_params: log_std_final and log_std_anneal_steps go together with log_std_init, "
+                f"got only {', '.join(anneal)}"
+            )
+        v = self.algo_params.get("log_std_anneal_steps")
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise ConfigError(f"algo_params.log_std_anneal_steps: {v!r}, expected a positive integer")
         for key in ("learning_rate", "gamma"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
@@ -511,6 +520,7 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     hs = list(config.hidden_sizes)
     policy_kwargs["net_arch"] = {"pi": hs, "vf": hs} if config.algo == "ppo" else {"pi": hs, "qf": hs}
     log_std_init = params.pop("log_std_init", None)
+    params.pop("log_std_final", None), params.pop("log_std_anneal_steps", None)  # train() applies them
     action_init_gain = params.pop("action_init_gain", None)
     weight_decay = params.pop("weight_decay", None)
     if "ortho_init" in params:
@@ -759,7 +769,20 @@ def train(
                 state["pruned"] = True
             return point
 
+        anneal_steps = config.algo_params.get("log_std_anneal_steps")
+
         class _Callback(BaseCallback):
+            def _on_rollout_start(self) -> None:
+                if anneal_steps is None:
+                    return
+                # Explore widely early (fast learning), less later: with a fixed log-std -1.0 the
+                # deterministic score peaked and then slid (letter E: 1959.8 at 338 s, 1958.2 at 595 s).
+                frac = min(1.0, self.num_timesteps * config.action_repeat / anneal_steps)
+                p = config.algo_params
+                value = p["log_std_init"] + frac * (p["log_std_final"] - p["log_std_init"])
+                with torch.no_grad():
+                    self.model.policy.log_std.fill_(float(value))
+
             def _on_step(self) -> bool:
                 n = self.num_timesteps * config.action_repeat  # env (control) steps
                 if bar is not None and n % 500 < config.n_envs * config.action_repeat:

@@ -29,10 +29,13 @@ SB3_KWARGS: dict[str, frozenset[str]] = {
 }
 # Keys SiLa routes itself: log_std_init (PPO: policy_kwargs; SAC: the log-std head's bias),
 # weight_decay (optimizer_kwargs), action_init_gain (orthogonal-init gain of the action-mean
-# layer, bias zeroed), ortho_init (PPO), n_critics (SAC), actor_delay_updates and
+# layer, bias zeroed), ortho_init (PPO), log_std_final and log_std_anneal_steps (PPO: the
+# log-std is set from log_std_init to log_std_final, linearly in env steps over
+# log_std_anneal_steps, at each rollout start), n_critics (SAC), actor_delay_updates and
 # actor_lr_scale (SAC: critic burn-in and a slower actor, see training.ResidualSAC).
 SPECIAL_KEYS: dict[str, frozenset[str]] = {
-    "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init"}),
+    "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init", "log_std_final",
+                      "log_std_anneal_steps"}),
     "sac": frozenset({
         "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale"
     }),

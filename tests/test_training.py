@@ -318,3 +318,15 @@ def test_policy_controller_action_is_sb3_predict(motion, algo: str, per_joint_ac
             np.testing.assert_array_equal(ctrl.action(obs), expected.astype(np.float64))
     finally:
         venv.close()
+
+
+def test_ppo_log_std_follows_the_anneal_schedule(motion, tmp_path: Path) -> None:
+    """log_std_init -> log_std_final, linear in env steps, set at each rollout start."""
+    schedule = {"log_std_init": -1.0, "log_std_final": -2.0, "log_std_anneal_steps": 1024}
+    result = train(tiny(total_steps=1024, eval_every=10_000, algo_params=schedule), motion, tmp_path)
+    log_std = load_policy(result.model_path).model.policy.log_std.detach().numpy()
+    # The last rollout starts at step 768 of 1024 (n_steps 256): -1.75. PPO's 8 Adam steps
+    # after it move each value by at most ~8 x lr (3e-4).
+    np.testing.assert_allclose(log_std, -1.75, atol=0.01)
+    with pytest.raises(ConfigError, match="log_std_final and log_std_anneal_steps go together"):
+        tiny(algo_params={"log_std_final": -2.0})
