@@ -75,7 +75,7 @@ def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.N
     result = train(config, motion, out / f"{letter}-{algo}-{args.preset}-s{seed}",
                    on_evaluation=lambda p: p.wall_seconds >= budget)
     row, curve = summarise(letter, algo, seed, result.curve, retarget, budget)
-    row.update({"minutes": args.minutes, "config_sha": config_sha(config), "git_commit": git_commit()})
+    row.update({"minutes": args.minutes, "config_sha": config_sha(config), "git_commit": args.git_commit})
     return row, curve
 
 
@@ -183,6 +183,9 @@ def main() -> None:
     ap.add_argument("--retabulate", action="store_true",
                     help="rebuild and print the table from the Parquet files in --out, training nothing")
     args = ap.parse_args()
+    # The commit the benchmark starts from: worker processes keep the code they imported then,
+    # whatever is committed while it runs.
+    args.git_commit = git_commit()
     if args.retabulate:
         retabulate(args)
         return
