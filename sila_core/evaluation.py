@@ -66,6 +66,10 @@ def evaluate(
     """Run one fixed-start episode and return the cumulative reward and traces."""
     if not isinstance(steps, int) or steps < 1:
         raise ConfigError(f"steps: {steps!r}, expected an integer >= 1")
+    if env_config is None:
+        # A trained policy carries the env config it was trained with (residual bounds, scale);
+        # scoring it under the default config would silently change its action mapping.
+        env_config = getattr(controller, "env_config", None)
     config = (env_config or EnvConfig()).evaluation(steps)
     env = ImitationEnv(motion, config)
     try:

@@ -138,6 +138,8 @@ def test_save_load_evaluate_gives_the_identical_score(motion, tmp_path: Path) ->
     result = train(cfg, motion, tmp_path)
     assert result.model_path == tmp_path / MODEL_FILE and result.model_path.is_file()
     assert evaluate_policy(result.model_path, motion, cfg.eval_steps).total == result.final_reward
+    # Without an env config, evaluate() uses the one the policy was trained with.
+    assert evaluate(load_policy(result.model_path), motion, cfg.eval_steps).total == result.final_reward
     model, normalizer = load_policy(result.model_path)
     assert normalizer is not None and normalizer.mean.shape == (observation_size(cfg.policy_features),)
     PPO.load(result.model_path)  # a plain SB3 zip
