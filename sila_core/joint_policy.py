@@ -18,6 +18,7 @@ from typing import Any
 
 import torch as th
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 
@@ -27,18 +28,18 @@ from sila_core.policy_features import TRACKING_JOINT_CHANNELS, TRACKING_PHASE_IN
 JOINT_INPUT_SIZE = 1 + len(TRACKING_JOINT_CHANNELS) + NUM_JOINTS  # phase, channels, one-hot
 
 
+def _mlp(in_size: int, hidden_sizes: Sequence[int], activation_fn: type[nn.Module]) -> tuple[nn.Sequential, int]:
+    """SB3's hidden layers (Linear + activation each) and the size of the last one."""
+    layers = create_mlp(in_size, -1, list(hidden_sizes), activation_fn)
+    return nn.Sequential(*layers), (hidden_sizes[-1] if hidden_sizes else in_size)
+
+
 class JointSharedTrunk(nn.Module):
     """(batch, tracking inputs) -> (batch, NUM_JOINTS * hidden_sizes[-1]): the shared MLP per joint."""
 
     def __init__(self, hidden_sizes: Sequence[int], activation_fn: type[nn.Module]) -> None:
         super().__init__()
-        layers: list[nn.Module] = []
-        size = JOINT_INPUT_SIZE
-        for h in hidden_sizes:
-            layers += [nn.Linear(size, h), activation_fn()]
-            size = h
-        self.net = nn.Sequential(*layers)
-        self.latent_size = size
+        self.net, self.latent_size = _mlp(JOINT_INPUT_SIZE, hidden_sizes, activation_fn)
         self.register_buffer("joint_one_hot", th.eye(NUM_JOINTS), persistent=False)
 
     def joint_inputs(self, obs: th.Tensor) -> th.Tensor:
@@ -62,14 +63,6 @@ class JointSharedHead(nn.Linear):
     def forward(self, latent: th.Tensor) -> th.Tensor:
         per_joint = latent.reshape(latent.shape[0], NUM_JOINTS, self.in_features)
         return super().forward(per_joint).squeeze(-1)
-
-
-def _mlp(in_size: int, hidden_sizes: Sequence[int], activation_fn: type[nn.Module]) -> tuple[nn.Sequential, int]:
-    layers: list[nn.Module] = []
-    for h in hidden_sizes:
-        layers += [nn.Linear(in_size, h), activation_fn()]
-        in_size = h
-    return nn.Sequential(*layers), in_size
 
 
 class _PerJointExtractor(nn.Module):

@@ -117,17 +117,10 @@ class TrainConfig:
                 raise ConfigError(f"{name}: {v!r}, expected an integer >= {low}")
         if self.eval_steps > 2000:
             raise ConfigError(f"eval_steps: {self.eval_steps}, expected at most 2000 (the paper's protocol)")
-        hs = tuple(self.hidden_sizes) if isinstance(self.hidden_sizes, (list, tuple)) else None
-        if not hs or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hs):
-            raise ConfigError(f"hidden_sizes: {self.hidden_sizes!r}, expected a non-empty list of positive integers")
-        object.__setattr__(self, "hidden_sizes", hs)
+        object.__setattr__(self, "hidden_sizes", _layer_sizes("hidden_sizes", self.hidden_sizes, "expected"))
         if self.per_joint_actor is not None:
-            pj = tuple(self.per_joint_actor) if isinstance(self.per_joint_actor, (list, tuple)) else None
-            if not pj or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in pj):
-                raise ConfigError(
-                    f"per_joint_actor: {self.per_joint_actor!r}, expected null or a non-empty list of positive integers"
-                )
-            object.__setattr__(self, "per_joint_actor", pj)
+            sizes = _layer_sizes("per_joint_actor", self.per_joint_actor, "expected null or")
+            object.__setattr__(self, "per_joint_actor", sizes)
         if not isinstance(self.env, EnvConfig):
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
         if self.policy_features not in FEATURE_SETS:
@@ -240,6 +233,13 @@ class TrainConfig:
             return cls(**data)
         except TypeError as exc:  # e.g. a value of the wrong kind deep inside EnvConfig
             raise ConfigError(f"train config: {exc}") from None
+
+
+def _layer_sizes(name: str, value: Any, expected: str) -> tuple[int, ...]:
+    sizes = tuple(value) if isinstance(value, (list, tuple)) else None
+    if not sizes or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in sizes):
+        raise ConfigError(f"{name}: {value!r}, {expected} a non-empty list of positive integers")
+    return sizes
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
