@@ -145,10 +145,16 @@ class TrainConfig:
                 "algo_params: log_std_final and log_std_anneal_steps go together with log_std_init, "
                 f"got only {', '.join(anneal)}"
             )
-        v = self.algo_params.get("log_std_anneal_steps")
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-            raise ConfigError(f"algo_params.log_std_anneal_steps: {v!r}, expected a positive integer")
-        for key in ("learning_rate", "gamma"):
+        lr_anneal = [k for k in ("learning_rate_final", "learning_rate_anneal_steps") if k in self.algo_params]
+        if len(lr_anneal) == 1:
+            raise ConfigError(
+                f"algo_params: learning_rate_final and learning_rate_anneal_steps go together, got only {lr_anneal[0]}"
+            )
+        for key in ("log_std_anneal_steps", "learning_rate_anneal_steps"):
+            v = self.algo_params.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
+        for key in ("learning_rate", "gamma", "learning_rate_final"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive number")
@@ -521,6 +527,15 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     policy_kwargs["net_arch"] = {"pi": hs, "vf": hs} if config.algo == "ppo" else {"pi": hs, "qf": hs}
     log_std_init = params.pop("log_std_init", None)
     params.pop("log_std_final", None), params.pop("log_std_anneal_steps", None)  # train() applies them
+    lr_final, lr_anneal_steps = params.pop("learning_rate_final", None), params.pop("learning_rate_anneal_steps", None)
+    if lr_final is not None:
+        from stable_baselines3.common.utils import LinearSchedule
+
+        # SB3 schedules run on the fraction of learn()'s total_timesteps; convert env steps to it
+        # (above 1 when the anneal outlasts the run: the rate then ends part-way down).
+        lr0 = float(params.get("learning_rate", 3e-4))
+        end_fraction = lr_anneal_steps / max(config.total_steps, 1)
+        params["learning_rate"] = LinearSchedule(lr0, float(lr_final), end_fraction)
     action_init_gain = params.pop("action_init_gain", None)
     weight_decay = params.pop("weight_decay", None)
     if "ortho_init" in params:

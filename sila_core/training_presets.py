@@ -31,13 +31,16 @@ SB3_KWARGS: dict[str, frozenset[str]] = {
 # weight_decay (optimizer_kwargs), action_init_gain (orthogonal-init gain of the action-mean
 # layer, bias zeroed), ortho_init (PPO), log_std_final and log_std_anneal_steps (PPO: the
 # log-std is set from log_std_init to log_std_final, linearly in env steps over
-# log_std_anneal_steps, at each rollout start), n_critics (SAC), actor_delay_updates and
-# actor_lr_scale (SAC: critic burn-in and a slower actor, see training.ResidualSAC).
+# log_std_anneal_steps, at each rollout start), learning_rate_final and
+# learning_rate_anneal_steps (both: learning_rate -> learning_rate_final, linearly in env steps,
+# then held), n_critics (SAC), actor_delay_updates and actor_lr_scale (SAC: critic burn-in and a
+# slower actor, see training.ResidualSAC).
 SPECIAL_KEYS: dict[str, frozenset[str]] = {
     "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init", "log_std_final",
-                      "log_std_anneal_steps"}),
+                      "log_std_anneal_steps", "learning_rate_final", "learning_rate_anneal_steps"}),
     "sac": frozenset({
-        "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale"
+        "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale",
+        "learning_rate_final", "learning_rate_anneal_steps",
     }),
 }
 
@@ -106,9 +109,15 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # target_kl 0.005 (B: 1952 at 50k); a 10-rollout value-net warm-up before any policy
         # update (B: 1974 at 25k, then 1960 at 100k); 2- or 4-step action repeat (1912 / 1895 at
         # 200k); lr 1e-3 with n_steps 512 (1477 at 15k); 8-step action repeat (1856 at 60k).
+        # The learning rate falls from 3e-4 to 3e-5 over the first 500k env steps (~7 minutes
+        # here), then holds: at a fixed rate the score peaked and slid (letter E, seed 0: 1959.8
+        # at 338 s, 1958.2 at 595 s). Letter E, seed 0, two runs at a time, with the decay:
+        # 1958.6-1959.3 at every evaluation from 320 s to 580 s, 1959.2 at 580 s. With the decay and
+        # the paper's reward for training: 1959.5 at 316 s, then down to 1942.1-1952.2 (the
+        # velocity term falls whatever the rate: that slide is not the optimiser's).
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 512, "batch_size": 256, "n_epochs": 5,
-            "log_std_init": -1.0,
+            "log_std_init": -1.0, "learning_rate_final": 3e-5, "learning_rate_anneal_steps": 500_000,
         },
     },
     ("sac", "paper"): {

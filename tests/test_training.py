@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -332,3 +333,31 @@ def test_ppo_log_std_follows_the_anneal_schedule(motion, tmp_path: Path) -> None
     np.testing.assert_allclose(log_std, -1.75, atol=0.01)
     with pytest.raises(ConfigError, match="log_std_final and log_std_anneal_steps go together"):
         tiny(algo_params={"log_std_final": -2.0})
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_learning_rate_follows_the_anneal_schedule(motion, tmp_path: Path, algo: str) -> None:
+    """learning_rate -> learning_rate_final, linear in env steps over learning_rate_anneal_steps, then held."""
+    schedule = {"learning_rate": 3e-4, "learning_rate_final": 3e-5, "learning_rate_anneal_steps": 512}
+    result = train(tiny(algo, total_steps=1024, eval_every=10_000, algo_params=schedule), motion, tmp_path)
+    model = load_policy(result.model_path).model
+    # Half-way through the steps (progress remaining 0.75 of 1024 = step 256) it is half-way down.
+    assert model.lr_schedule(0.75) == pytest.approx(1.65e-4)
+    # The last update came after step 512, so every optimizer ran at the final rate (SAC's actor
+    # at actor_lr_scale times it).
+    optimizer = model.policy.optimizer if algo == "ppo" else model.critic.optimizer
+    assert optimizer.param_groups[0]["lr"] == pytest.approx(3e-5)
+    # An anneal longer than the run is cut short, not compressed: 1024 of 2048 steps is half-way.
+    from sila_core.training import _build_model, _make_vec_env
+
+    longer = tiny(algo, total_steps=1024, algo_params={**schedule, "learning_rate_anneal_steps": 2048})
+    venv = _make_vec_env(longer, motion)
+    try:
+        assert _build_model(longer, venv).lr_schedule(0.0) == pytest.approx(1.65e-4)
+    finally:
+        venv.close()
+    # dataclasses.replace, not a preset merge: PPO's preset already sets both keys.
+    with pytest.raises(ConfigError, match="learning_rate_final and learning_rate_anneal_steps go together"):
+        replace(longer, algo_params={"learning_rate_final": 3e-5})
+    with pytest.raises(ConfigError, match="learning_rate_anneal_steps: 0, expected a positive integer"):
+        tiny(algo, algo_params={"learning_rate_final": 3e-5, "learning_rate_anneal_steps": 0})
