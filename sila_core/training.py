@@ -42,6 +42,7 @@ from sila_core.hand_model import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
 from sila_core.policy_features import (
     FEATURE_SETS,
+    TRACKING_JOINT_CHANNELS,
     ActionRepeat,
     FeatureWrapper,
     observation_layout,
@@ -86,6 +87,12 @@ class TrainConfig:
     algo_params: Mapping[str, Any] = field(default_factory=dict)
     env: EnvConfig = field(default_factory=EnvConfig)
     normalize_observations: bool = True
+    # One scale per "tracking" channel (velocity, pose error, reference velocity), pooled over
+    # its 15 joints, instead of one per input. A per-joint actor shares its weights across
+    # joints, so per-input scales turn one learned gain into gains that differ 20-fold between
+    # joints (letter E: the pose-error std ran 0.008-0.16 rad and the learned gains 1.6-22 action
+    # units per rad, where a linear ref + 3(ref - q) controller uses 10 for every joint).
+    pool_joint_scales: bool = False
     policy_features: str = "none"  # extra policy inputs, see sila_core.policy_features
     # Training reward = env reward - reward_offset (scores always use the env reward). Per-step
     # rewards sit near 0.95, so values are ~19 and action effects are ~0.01 of them; centring
@@ -131,6 +138,8 @@ class TrainConfig:
             raise ConfigError(f"train_reward: {type(self.train_reward).__name__}, expected a RewardConfig or null")
         if not isinstance(self.normalize_observations, bool):
             raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
+        if not isinstance(self.pool_joint_scales, bool):
+            raise ConfigError(f"pool_joint_scales: {self.pool_joint_scales!r}, expected true or false")
         if not isinstance(self.algo_params, Mapping):
             raise ConfigError(f"algo_params: {type(self.algo_params).__name__}, expected a mapping")
         allowed = SB3_KWARGS[self.algo] | SPECIAL_KEYS[self.algo]
@@ -170,6 +179,10 @@ class TrainConfig:
                 )
             if self.algo_params.get("use_sde"):
                 raise ConfigError("per_joint_actor: not available with algo_params.use_sde, expected use_sde false")
+        if self.pool_joint_scales and not (self.normalize_observations and self.policy_features == "tracking"):
+            raise ConfigError(
+                "pool_joint_scales: true, expected it only with normalize_observations: true and policy_features: tracking"
+            )
 
     # ---- construction ------------------------------------------------------------------
     @classmethod
@@ -208,6 +221,7 @@ class TrainConfig:
             "algo_params": dict(self.algo_params),
             "env": self.env.to_dict(),
             "normalize_observations": self.normalize_observations,
+            "pool_joint_scales": self.pool_joint_scales,
             "policy_features": self.policy_features,
             "reward_offset": self.reward_offset,
             "train_reward": None if self.train_reward is None else asdict(self.train_reward),
@@ -303,7 +317,35 @@ class ObsNormalizer:
     @classmethod
     def from_vecnormalize(cls, venv: Any) -> ObsNormalizer:
         rms = venv.obs_rms
-        return cls(np.array(rms.mean, dtype=np.float64), np.array(rms.var, dtype=np.float64), float(venv.epsilon), float(venv.clip_obs))
+        var = np.array(rms.var, dtype=np.float64)
+        if getattr(venv, "pool_joint_scales", False):
+            var = pooled_joint_variance(var)
+        return cls(np.array(rms.mean, dtype=np.float64), var, float(venv.epsilon), float(venv.clip_obs))
+
+
+def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
+    """Each tracking channel's variances replaced by their mean over the 15 joints."""
+    pooled = np.array(var, dtype=np.float64)
+    for channel in TRACKING_JOINT_CHANNELS:
+        pooled[channel] = pooled[channel].mean()
+    return pooled
+
+
+@functools.cache
+def _pooled_vec_normalize_class() -> Any:
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    class PooledVecNormalize(VecNormalize):
+        """VecNormalize whose running statistics are per input, as SB3's, but which divides each
+        tracking channel by one pooled scale (TrainConfig.pool_joint_scales)."""
+
+        pool_joint_scales = True
+
+        def _normalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
+            scale = np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon)
+            return np.clip((obs - obs_rms.mean) / scale, -self.clip_obs, self.clip_obs)
+
+    return PooledVecNormalize
 
 
 class PolicyController:
@@ -514,7 +556,8 @@ def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
     venv = DummyVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
+        klass = _pooled_vec_normalize_class() if config.pool_joint_scales else VecNormalize
+        venv = klass(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
     return venv
 
 

@@ -81,6 +81,12 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # letter A against 1,395 with 2 envs); n_steps 512 keeps the 4,096-step rollout.
         "n_envs": 8,
         "normalize_observations": True,
+        # One normalising scale per tracking channel, shared by the 15 joints, as the actor's
+        # weights are (TrainConfig.pool_joint_scales). Per-input scales made the shared actor's
+        # pose-error gain 1.6-22 action units per rad across joints on letter E. Seed 0, two runs
+        # at a time, with the learning-rate decay below: E 1960.0 at 596 s (1958.9-1959.2 for
+        # three seeds without pooling), F 1978.2 at 361 s and 1977.3 at 594 s (1976.4 without).
+        "pool_joint_scales": True,
         "env": _FAST_ENV,
         # The 46 "tracking" inputs instead of the 181 "reference" ones (env observation + the
         # reference vectors). Letter A, seed 0, two runs at a time: "reference" with the

@@ -86,6 +86,9 @@ def test_config_round_trips_through_json() -> None:
         (lambda: TrainConfig.from_preset("ppo", eval_steps=5000), ["eval_steps", "2000"]),
         (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velosity": 1}), ["train_reward", "k_velosity"]),
         (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velocity": -1}), ["k_velocity", ">= 0"]),
+        (lambda: TrainConfig.from_preset("ppo", pool_joint_scales="yes"), ["pool_joint_scales", "true or false"]),
+        (lambda: TrainConfig.from_preset("sac", pool_joint_scales=True, policy_features="none", per_joint_actor=None),
+         ["pool_joint_scales", "policy_features: tracking"]),
     ],
 )
 def test_config_validation_errors_are_clear_one_liners(call, words) -> None:
@@ -118,6 +121,36 @@ def test_train_reward_shapes_training_only(motion) -> None:
         venv.close()
     shaped, plain = train(cfg, motion), train(tiny(total_steps=0), motion)
     assert shaped.final_reward == plain.final_reward  # scored with the env's reward
+
+
+def test_pooled_joint_scales_share_one_scale_per_channel_in_training_and_evaluation(motion, tmp_path: Path) -> None:
+    """pool_joint_scales: each tracking channel is divided by one scale for its 15 joints, and the
+    saved policy's normaliser gives the policy exactly the inputs the training envs gave it."""
+    from sila_core.policy_features import TRACKING_JOINT_CHANNELS
+    from sila_core.training import ObsNormalizer, _make_vec_env
+
+    cfg = tiny(policy_features="tracking", pool_joint_scales=True, total_steps=512, eval_every=10_000)
+    venv = _make_vec_env(cfg, motion)
+    try:
+        venv.seed(0)
+        venv.reset()
+        rng = np.random.default_rng(0)
+        for _ in range(100):
+            obs, *_ = venv.step(rng.uniform(-1, 1, (1, 15)).astype(np.float32))
+        raw, mean, var = venv.get_original_obs()[0], venv.obs_rms.mean, venv.obs_rms.var
+        frozen = ObsNormalizer.from_vecnormalize(venv)
+        np.testing.assert_array_equal(frozen(raw), obs[0])  # what evaluation feeds = what training fed
+        for channel in TRACKING_JOINT_CHANNELS:
+            assert var[channel].max() > 4 * var[channel].min()  # the joints' own scales do differ
+            expected = (raw[channel] - mean[channel]) / np.sqrt(var[channel].mean() + 1e-8)
+            np.testing.assert_allclose(obs[0][channel], np.clip(expected, -10, 10), rtol=1e-5, atol=1e-6)
+    finally:
+        venv.close()
+    result = train(cfg, motion, tmp_path)
+    loaded = load_policy(result.model_path)
+    for channel in TRACKING_JOINT_CHANNELS:
+        assert np.ptp(loaded.normalizer.var[channel]) == 0.0
+    assert evaluate(loaded, motion, cfg.eval_steps, cfg.env).total == result.final_reward
 
 
 # ---- training ----------------------------------------------------------------------------
@@ -165,7 +198,7 @@ def test_a_short_training_beats_the_zero_action_policy() -> None:
     cfg = TrainConfig.from_preset(
         "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32),
         env={"action_mode": "absolute", "episode_steps": 200}, policy_features="none", per_joint_actor=None,
-        train_reward=None,
+        pool_joint_scales=False, train_reward=None,
         algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},
     )
 
