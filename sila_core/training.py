@@ -345,6 +345,9 @@ def _pooled_vec_normalize_class() -> Any:
             scale = np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon)
             return np.clip((obs - obs_rms.mean) / scale, -self.clip_obs, self.clip_obs)
 
+        def _unnormalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
+            return obs * np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon) + obs_rms.mean
+
     return PooledVecNormalize
 
 

@@ -140,6 +140,7 @@ def test_pooled_joint_scales_share_one_scale_per_channel_in_training_and_evaluat
         raw, mean, var = venv.get_original_obs()[0], venv.obs_rms.mean, venv.obs_rms.var
         frozen = ObsNormalizer.from_vecnormalize(venv)
         np.testing.assert_array_equal(frozen(raw), obs[0])  # what evaluation feeds = what training fed
+        np.testing.assert_allclose(venv.unnormalize_obs(obs)[0], raw, rtol=1e-5, atol=1e-5)
         for channel in TRACKING_JOINT_CHANNELS:
             assert var[channel].max() > 4 * var[channel].min()  # the joints' own scales do differ
             expected = (raw[channel] - mean[channel]) / np.sqrt(var[channel].mean() + 1e-8)
