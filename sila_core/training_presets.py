@@ -122,8 +122,8 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # the paper's reward for training: 1959.5 at 316 s, then down to 1942.1-1952.2 (the
         # velocity term falls whatever the rate: that slide is not the optimiser's). With pooling on,
         # 1e-3 -> 1e-4 over the same 500k steps (seed 0, 10 minutes): F 1978.8 and B 1988.3, above
-        # their half-gaps where this preset's 3-seed medians are 1977.1 and 1984.7, but E 1958.4 at
-        # 400 s against 1959.9; not adopted until it holds over seeds on all six letters.
+        # their half-gaps where this preset's 3-seed medians are 1977.1 and 1984.7, but E 1959.0
+        # against 1959.9 (half-gap 1959.4); not adopted until it holds over seeds on all six letters.
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 512, "batch_size": 256, "n_epochs": 5,
             "log_std_init": -1.0, "learning_rate_final": 3e-5, "learning_rate_anneal_steps": 500_000,
