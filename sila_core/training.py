@@ -159,15 +159,12 @@ class TrainConfig:
             raise ConfigError(
                 f"algo_params: learning_rate_final and learning_rate_anneal_steps go together, got only {lr_anneal[0]}"
             )
-        for key in ("log_std_anneal_steps", "learning_rate_anneal_steps"):
-            v = self.algo_params.get(key)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
         for key in ("learning_rate", "gamma", "learning_rate_final"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive number")
-        for key in ("n_steps", "batch_size", "n_epochs", "gradient_steps", "buffer_size", "learning_starts"):
+        for key in ("n_steps", "batch_size", "n_epochs", "gradient_steps", "buffer_size", "learning_starts",
+                    "log_std_anneal_steps", "learning_rate_anneal_steps"):
             v = self.algo_params.get(key)
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "learning_starts" else 1)):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
