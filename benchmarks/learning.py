@@ -44,6 +44,13 @@ DEFAULT_MOTIONS = REPO.parent / "shared" / "data" / "deepmimic_motions"
 EARLY_SECONDS = 120.0  # the issue's "beat retargeting within 2 minutes"
 
 
+def _arrow_table(rows: list[dict]) -> pa.Table:
+    """pyarrow takes the columns from the first row only; a letter without SAC runs would drop
+    every SAC column. Use the union of the rows' keys, missing values as nulls."""
+    names = list(dict.fromkeys(k for r in rows for k in r))
+    return pa.Table.from_pylist([{k: r.get(k) for k in names} for r in rows])
+
+
 def first_reaching(curve: list[CurvePoint], level: float) -> CurvePoint | None:
     # Step 0 is the untrained policy, which in residual mode is retargeting up to rounding.
     return next((c for c in curve if c.steps > 0 and c.reward > level), None)
@@ -199,7 +206,7 @@ def main() -> None:
     all_jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
     if args.resume:
         runs, curves = stored_runs(args, all_jobs)
-    done = {(r["letter"], r["algo"], r["seed"]) for r in runs}
+    done = {(r["letter"], r["algo"], r["seed"]) for r in runs}  # selected, reused, or carried through
     jobs = [job for job in all_jobs if job not in done]
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:
@@ -213,33 +220,42 @@ def main() -> None:
                   f"{row['final_steps']} steps / {row['final_seconds']:.0f} s, 2 min {row['at_2min']:.1f}, "
                   f"{row['steps_per_s']:.0f} steps/s", flush=True)
             # Rewrite the tables after every run, so an interrupted benchmark keeps its results.
-            pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
-            pq.write_table(pa.Table.from_pylist(curves), args.out / "learning_curves.parquet")
-    order = {job: i for i, job in enumerate(all_jobs)}
-    runs.sort(key=lambda r: order[(r["letter"], r["algo"], r["seed"])])
-    rows = table_rows(runs, args.algos)
-    pq.write_table(pa.Table.from_pylist(rows), args.out / "learning_table.parquet")
+            pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
+            pq.write_table(_arrow_table(curves), args.out / "learning_curves.parquet")
+    runs.sort(key=run_order)
+    rows = table_rows(runs, [a for a in ("ppo", "sac") if any(r["algo"] == a for r in runs)])
+    pq.write_table(_arrow_table(rows), args.out / "learning_table.parquet")
     print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
-    print_table(rows, args.algos, args.minutes)
+    print_table(rows, [a for a in ("ppo", "sac") if any(r["algo"] == a for r in runs)], args.minutes)
+
+
+def run_order(run: dict) -> tuple:
+    """Table order: letters as the paper lists them, then algorithm, then seed."""
+    return ("ABCDEF".find(run["letter"]) % 7, run["letter"], ("ppo", "sac").index(run["algo"]), run["seed"])
 
 
 def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> tuple[list[dict], list[dict]]:
-    """Runs (and their curves) already in --out that this invocation would repeat exactly."""
+    """Runs (and their curves) already in --out that this invocation would repeat exactly, plus
+    the runs outside its selection, carried through unchanged so that the tables keep them."""
     if not (args.out / "learning_runs.parquet").is_file():
         return [], []
     wanted = {(algo, seed): config_sha(run_config(algo, seed, args)) for _, algo, seed in jobs}
-    kept = []
+    kept, carried = [], 0
     for r in pq.read_table(args.out / "learning_runs.parquet").to_pylist():
         key = (r["letter"], r["algo"], r["seed"])
-        if key in jobs and r.get("minutes") == args.minutes and r.get("config_sha") == wanted[key[1:]]:
+        if key not in jobs:
+            kept.append(r)
+            carried += 1
+        elif r.get("minutes") == args.minutes and r.get("config_sha") == wanted[key[1:]]:
             kept.append(r)
         else:
-            print(f"--resume: not reusing {key} (another config, budget or selection)", flush=True)
+            print(f"--resume: not reusing {key} (another config or budget)", flush=True)
     keys = {(r["letter"], r["algo"], r["seed"]) for r in kept}
     curves = [c for c in pq.read_table(args.out / "learning_curves.parquet").to_pylist()
               if (c["letter"], c["algo"], c["seed"]) in keys]
-    print(f"--resume: reusing {len(kept)} run(s) from {args.out}", flush=True)
+    print(f"--resume: reusing {len(kept) - carried} run(s) from {args.out}, keeping {carried} outside this "
+          "selection as they are", flush=True)
     return kept, curves
 
 
@@ -256,8 +272,8 @@ def retabulate(args: argparse.Namespace) -> None:
         runs.append(row)
     algos = [a for a in args.algos if any(r["algo"] == a for r in runs)]
     table = table_rows(runs, algos)
-    pq.write_table(pa.Table.from_pylist(runs), args.out / "learning_runs.parquet")
-    pq.write_table(pa.Table.from_pylist(table), args.out / "learning_table.parquet")
+    pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
+    pq.write_table(_arrow_table(table), args.out / "learning_table.parquet")
     print_table(table, algos, args.minutes)  # pass the --minutes the runs had
 
 

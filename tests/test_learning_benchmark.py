@@ -1,0 +1,56 @@
+"""benchmarks/learning.py's bookkeeping: --resume keeps the runs it does not repeat."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from sila_core.training import CurvePoint
+
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "learning.py"
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("learning_benchmark", BENCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _stored_run(bench, letter: str, algo: str, seed: int, args) -> tuple[dict, list[dict]]:
+    # A two-evaluation curve, enough for every column of the table.
+    curve = [CurvePoint(0, 1.0, 1900.0, {}, 0.5), CurvePoint(10_000, 30.0, 1960.0 + seed, {}, 0.5)]
+    row, rows = bench.summarise(letter, algo, seed, curve, 1900.0, 60.0 * args.minutes)
+    row.update({"minutes": args.minutes, "config_sha": bench.config_sha(bench.run_config(algo, seed, args)),
+                "git_commit": None})
+    return row, rows
+
+
+def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeypatch) -> None:
+    bench = _bench()
+    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0)
+    runs, curves = [], []
+    for letter, algo in (("A", "ppo"), ("B", "ppo"), ("B", "sac")):
+        row, rows = _stored_run(bench, letter, algo, 0, args)
+        runs.append(row)
+        curves += rows
+    pq.write_table(pa.Table.from_pylist(runs), tmp_path / "learning_runs.parquet")
+    pq.write_table(pa.Table.from_pylist(curves), tmp_path / "learning_curves.parquet")
+    # Nothing to train: A/ppo/seed 0 is stored with the config this invocation would use.
+    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
+    monkeypatch.setattr(bench, "load_motion", lambda path: None)
+    monkeypatch.setattr(bench, "run_one", lambda *a: (_ for _ in ()).throw(AssertionError("trained a stored run")))
+    monkeypatch.setattr(sys, "argv", ["learning.py", "--letters", "A", "--algos", "ppo", "--seeds", "0", "--resume",
+                                      "--out", str(tmp_path)])
+    bench.main()
+    kept = pq.read_table(tmp_path / "learning_runs.parquet").to_pylist()
+    assert sorted((r["letter"], r["algo"], r["seed"]) for r in kept) == [("A", "ppo", 0), ("B", "ppo", 0), ("B", "sac", 0)]
+    assert kept == sorted(runs, key=bench.run_order)  # carried through unchanged
+    assert len(pq.read_table(tmp_path / "learning_curves.parquet")) == len(curves)
+    table = pq.read_table(tmp_path / "learning_table.parquet").to_pylist()
+    assert [r["letter"] for r in table] == ["A", "B"] and table[1]["sac_median"] == 1960.0
