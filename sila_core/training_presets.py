@@ -124,6 +124,14 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # 1e-3 -> 1e-4 over the same 500k steps (seed 0, 10 minutes): F 1978.8 and B 1988.3, above
         # their half-gaps where this preset's 3-seed medians are 1977.1 and 1984.7, but E 1959.0
         # against 1959.9 (half-gap 1959.4); not adopted until it holds over seeds on all six letters.
+        # Also tried, seed 0, 10 minutes, two runs at a time (half-gaps: B 1987.4, E 1959.4, F 1978.3):
+        #   gamma 0.98 (with the skip below)            F 1979.1 at 351 s, 1978.0 at 591 s (3-seed median 1977.1)
+        #   gamma 0.98, learning rate 6e-4 -> 6e-5      B 1987.7 at 597 s (median 1984.7); E 1959.3 at 158 s,
+        #                                               then down to 1957.9 at 404 s; F 1977.3 at 348 s, 1976.3 at 506 s
+        #   a linear skip from each joint's 3 normalised channels to its action (zero-initialised, in the
+        #   per-joint head): PPO left its pose-error weight near 0 (|w| <= 0.025 after 600k steps, where the
+        #   linear controller's gain is 0.3 on F and 0.9 on E in those units: 10 per rad times the pooled
+        #   pose-error std, 0.031 and 0.094 rad); E 1959.8 and F 1977.6 at 10 minutes, as without it.
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "n_steps": 512, "batch_size": 256, "n_epochs": 5,
             "log_std_init": -1.0, "learning_rate_final": 3e-5, "learning_rate_anneal_steps": 500_000,
@@ -172,6 +180,11 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # at batch 256 against 10.6 ms: 280 env steps/s and 1945.8 after 10 minutes, where this
         # preset's median was 1947.8. Batch 128 (11.3 ms) fell back from 1936.7 at 100k to
         # 1932.9 at 130k. The log-std head's bias at -1.5 instead of -3: 1918.8 at 80k.
+        # Later, letter D seed 0, two runs at a time, against this preset's 1916.3 at 40k, 1940.0 at 120k
+        # and 1946.3 at 200k / 574 s: the per-joint actor with pool_joint_scales and a zero-initialised
+        # linear skip per joint 1939.6 at 40k, then flat (1943.1 at 542 s, 245 env steps/s); n-step returns
+        # (SB3's n_steps 5) 1911.0 at 40k, 1918.6 at 100k; ent_coef 0.002 1907.8 at 40k, 1919.2 at 120k;
+        # ent_coef 0.03 1919.4 at 40k, 1935.0 at 200k.
         "hidden_sizes": (128, 128),
         "n_envs": 2,
         "normalize_observations": True,
