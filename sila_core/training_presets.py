@@ -191,7 +191,16 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "env": _FAST_ENV,
         "policy_features": "tracking",
         "reward_offset": 1.0,
-        "train_reward": {"k_velocity": 0.01, "w_velocity": 0.5},
+        # SAC trains on the paper's reward. Its shaped train_reward (k_velocity 0.01, weight 0.5 where
+        # the paper has 0.1 and 0.05) traded pose for velocity: on letter D (seed 0, 10 minutes) it
+        # scored 1929.3 on itself against 1925.8 for the linear controller ref + 1.5 (ref - q), but
+        # 1946.2 on the paper's reward against that controller's 1958.8. Letter D, seed 0, two runs
+        # at a time, score at 40k / 120k steps / the 10-minute mark:
+        #   k_velocity 0.01, weight 0.5 (before)   1916.3 / 1940.0 / 1946.3 (3-seed median 1947.8)
+        #   k_velocity 0.03, weight 0.15 (PPO's)   1920.7 / 1945.6 / 1951.7
+        #   the paper's reward (preset)            1922.1 / 1948.7 / 1950.8 (1951.1 at 530 s)
+        # SAC's exploration noise starts small (log-std -3), so the velocity jitter that made PPO
+        # need a softer velocity term does not arise.
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
