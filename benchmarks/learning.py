@@ -38,6 +38,7 @@ import pyarrow.parquet as pq
 from sila_core.evaluation import evaluate_retargeting
 from sila_core.motion import load_motion
 from sila_core.training import CurvePoint, TrainConfig, git_commit, train
+from sila_core.training_presets import ALGOS
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_MOTIONS = REPO.parent / "shared" / "data" / "deepmimic_motions"
@@ -175,7 +176,7 @@ def print_table(rows: list[dict], algos: list[str], minutes: float) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--letters", nargs="+", default=list("ABCDEF"))
-    ap.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac"])
+    ap.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS)
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     ap.add_argument("--minutes", type=float, default=10.0, help="wall-clock budget per run (default 10)")
     ap.add_argument("--eval-every", type=int, default=10_000, help="env steps between evaluations (default 10000)")
@@ -223,16 +224,22 @@ def main() -> None:
             pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
             pq.write_table(_arrow_table(curves), args.out / "learning_curves.parquet")
     runs.sort(key=run_order)
-    rows = table_rows(runs, [a for a in ("ppo", "sac") if any(r["algo"] == a for r in runs)])
+    algos = algos_present(runs, ALGOS)  # carried runs may hold algorithms outside --algos
+    rows = table_rows(runs, algos)
     pq.write_table(_arrow_table(rows), args.out / "learning_table.parquet")
     print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
-    print_table(rows, [a for a in ("ppo", "sac") if any(r["algo"] == a for r in runs)], args.minutes)
+    print_table(rows, algos, args.minutes)
+
+
+def algos_present(runs: list[dict], algos: list[str] | tuple[str, ...]) -> list[str]:
+    """Those of `algos` that some run used, in that order: the table's algorithm columns."""
+    return [a for a in algos if any(r["algo"] == a for r in runs)]
 
 
 def run_order(run: dict) -> tuple:
-    """Table order: letters as the paper lists them, then algorithm, then seed."""
-    return ("ABCDEF".find(run["letter"]) % 7, run["letter"], ("ppo", "sac").index(run["algo"]), run["seed"])
+    """Table order: letter (A-F, as the paper lists them), then algorithm, then seed."""
+    return (run["letter"], ALGOS.index(run["algo"]), run["seed"])
 
 
 def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> tuple[list[dict], list[dict]]:
@@ -270,7 +277,7 @@ def retabulate(args: argparse.Namespace) -> None:
         row["steps_per_s"] = r["steps_per_s"]  # needs the eval seconds, which only the run row kept
         row.update({k: r[k] for k in ("minutes", "config_sha", "git_commit") if k in r})
         runs.append(row)
-    algos = [a for a in args.algos if any(r["algo"] == a for r in runs)]
+    algos = algos_present(runs, args.algos)
     table = table_rows(runs, algos)
     pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
     pq.write_table(_arrow_table(table), args.out / "learning_table.parquet")
