@@ -1,7 +1,7 @@
 """Everything SiLa asks of Ray, behind one thin module (the rest of the orchestrator never imports ray).
 
 - `connect`: embedded local Ray (`ray.init()`, no server to start) or `address=auto|ray://...`.
-- `submit`/`wait`/`outcome`/`cancel`: one Ray task per trial, `num_cpus` from the spec, and
+- `submit`/`wait`/`outcome`/`cancel_running`: one Ray task per trial, `num_cpus` from the spec, and
   `max_retries=0` so that a trial whose worker dies is reported (and recorded failed) instead of
   being re-run behind the orchestrator's back.
 - `Mailbox`: a small async actor through which running trials report intermediate values and
@@ -113,12 +113,22 @@ def outcome(handle: Any) -> TaskOutcome:
         return TaskOutcome(error=f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}")
 
 
-def cancel(handle: Any) -> None:
-    """Stop a running trial now (force: kill its worker; the trial is re-run on resume)."""
-    try:
-        ray.cancel(handle, force=True)
-    except Exception:  # already finished or gone: nothing to cancel
-        pass
+def cancel_running(handles: list[Any], cluster: Cluster) -> None:
+    """Stop the running trials of an interrupted sweep (each is re-run on resume).
+
+    An embedded Ray is not asked to cancel: `shutdown` kills its workers anyway, and
+    `ray.cancel(force=True)` racing a task that finishes at that instant aborts the whole driver
+    (Ray 2.61 core CHECK "Tried to complete task that was not pending", seen once in CI, then
+    exit 1 instead of 130). On a cluster the tasks outlive nothing but the job, so they are
+    cancelled; the caller has done its bookkeeping first, so that race can cost only the exit code.
+    """
+    if cluster.started_here and cluster.address == "local":
+        return
+    for handle in handles:
+        try:
+            ray.cancel(handle, force=True)
+        except Exception:  # already finished or gone: nothing to cancel
+            pass
 
 
 @ray.remote(num_cpus=0)

@@ -6,7 +6,7 @@ Reliability, in order of what can go wrong:
 - the driver is SIGKILLed: finished trials are in trials.parquet (rewritten atomically after each
   one); running ones are not, so the next run of the same command re-issues exactly those
   (Optuna trials left RUNNING are failed and re-enqueued with the same id and parameters);
-- Ctrl-C (or SIGTERM): running trials are cancelled and re-enqueued, finished rows stay, and
+- Ctrl-C (or SIGTERM): running trials are re-enqueued and stopped, finished rows stay, and
   `SweepInterrupted` tells the command to exit non-zero.
 """
 
@@ -105,8 +105,9 @@ def _best_rows(spec: SweepSpec, rows: list[dict[str, Any]], direction: dict[str,
 
 class _Scheduler:
     def __init__(self, spec: SweepSpec, sources: list[Source], store: ResultStore, ctx: TrialContext,
-                 concurrency: int, progress: SweepProgress, commit: str | None, poll_s: float) -> None:
-        self.spec, self.sources, self.store, self.ctx = spec, sources, store, ctx
+                 concurrency: int, progress: SweepProgress, commit: str | None, poll_s: float,
+                 cluster: ray_backend.Cluster) -> None:
+        self.spec, self.sources, self.store, self.ctx, self.cluster = spec, sources, store, ctx, cluster
         self.concurrency, self.progress, self.commit, self.poll_s = concurrency, progress, commit, poll_s
         self.in_flight: dict[Any, tuple[Source, TrialRequest]] = {}
         self.by_trial: dict[str, tuple[Source, TrialRequest]] = {}
@@ -190,9 +191,9 @@ class _Scheduler:
                 self._pruning()
         except KeyboardInterrupt:
             cancelled = len(self.in_flight)
-            for handle, (src, req) in list(self.in_flight.items()):
-                ray_backend.cancel(handle)
+            for src, req in self.in_flight.values():  # re-enqueue first: nothing after this can lose a trial
                 src.interrupt(req)
+            ray_backend.cancel_running(list(self.in_flight), self.cluster)
             self.in_flight.clear()
             raise SweepInterrupted(cancelled, len(self.store.trials), self.store.folder) from None
 
@@ -223,7 +224,7 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
             if r["study"] in studies:
                 studies[r["study"]].record(r["status"], r["objective"], r["trial_id"])
         progress = SweepProgress(spec.name, studies, quiet=opts.quiet)
-        sched = _Scheduler(spec, sources, store, ctx, concurrency, progress, commit, opts.poll_s)
+        sched = _Scheduler(spec, sources, store, ctx, concurrency, progress, commit, opts.poll_s, cluster)
         with progress:
             sched.run()
         if recordings == "best":
