@@ -185,9 +185,22 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # linear skip per joint 1939.6 at 40k, then flat (1943.1 at 542 s, 245 env steps/s); n-step returns
         # (SB3's n_steps 5) 1911.0 at 40k, 1918.6 at 100k; ent_coef 0.002 1907.8 at 40k, 1919.2 at 120k;
         # ent_coef 0.03 1919.4 at 40k, 1935.0 at 200k.
-        "hidden_sizes": (128, 128),
-        "n_envs": 2,
+        # Then, on the paper's reward (below), the per-joint actor with pooled scales and 8 envs in the
+        # process, 8 updates per 64 transitions as before (preset). Seed 0, two runs at a time, score at
+        # 40k / 60k steps / the 10-minute mark (half-gaps D 1955.1, E 1959.4):
+        #   2 envs, MLP actor (before)                      D 1922.1 / - / 1950.8 (3-seed median 1949.9)
+        #   8 envs, MLP actor                               D 1922.3 / 1937.6 / 1950.0 (320k steps, 530/s)
+        #   8 envs, per-joint actor (preset)                D 1951.6 / 1954.7 / 1954.0-1956.0 from 370 s
+        #                                                   (240k steps, 385/s); E 1951.8 / 1956.3 / 1957.5 at 517 s
+        #   the same, learning rate 3e-4 -> 3e-5 over 250k  D 1951.5 / 1954.3 / 1955.8 at 470 s
+        #   the same, 4 updates per 64 transitions          E 1942.8 / 1952.1 / 1955.0 at 256 s (600/s)
+        #   the same, learning rate 6e-4                    E 1952.9 / 1953.8 / 1954.7 at 247 s
+        # where the preset had E 1956.1 at 209 s.
+        "hidden_sizes": (128, 128),  # the critics
+        "per_joint_actor": (64, 64),
+        "n_envs": 8,
         "normalize_observations": True,
+        "pool_joint_scales": True,
         "env": _FAST_ENV,
         "policy_features": "tracking",
         "reward_offset": 1.0,
@@ -204,10 +217,9 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
-            # One gradient step per 8 transitions (2 envs x 32 steps, 8 updates): 450 env steps/s
-            # (best of 2 rounds) against 18 for SB3's defaults at 1024/512 on the paper's inputs
-            # (benchmarks/sac_speed.py); 256/256 on the 181 "reference" inputs ran 305.
-            "learning_starts": 2_000, "train_freq": 32, "gradient_steps": 8, "ent_coef": 0.01,
+            # One gradient step per 8 transitions (8 envs x 8 steps, 8 updates); see
+            # benchmarks/sac_speed.py for env steps/s against SB3's defaults at 1024/512.
+            "learning_starts": 2_000, "train_freq": 8, "gradient_steps": 8, "ent_coef": 0.01,
             "action_init_gain": 0.01, "log_std_init": -3.0, "actor_delay_updates": 500, "actor_lr_scale": 0.3,
         },
     },
