@@ -29,12 +29,14 @@ import json
 import math
 import multiprocessing
 import statistics
+import sys
 import time
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from sila_core.errors import SiLaError
 from sila_core.evaluation import evaluate_retargeting
 from sila_core.motion import load_motion
 from sila_core.training import CurvePoint, TrainConfig, git_commit, train
@@ -254,7 +256,7 @@ def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> t
         if key not in jobs:
             kept.append(r)
             carried += 1
-        elif r.get("minutes") == args.minutes and r.get("config_sha") == wanted[key[1:]]:
+        elif r.get("minutes") == args.minutes and wanted[key[1:]] in (r.get("config_sha"), stored_config_sha(args, *key)):
             kept.append(r)
         else:
             print(f"--resume: not reusing {key} (another config or budget)", flush=True)
@@ -266,7 +268,24 @@ def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> t
     return kept, curves
 
 
+def stored_config_sha(args: argparse.Namespace, letter: str, algo: str, seed: int) -> str | None:
+    """The sha of a stored run's config.json as this code resolves it (None if unreadable).
+
+    A row's own config_sha hashes every field the code had then, so a field added later with a
+    default would make every older run of an unchanged preset look different."""
+    path = args.out / "learning_runs" / f"{letter}-{algo}-{args.preset}-s{seed}" / "config.json"
+    try:
+        return config_sha(TrainConfig.from_dict(json.loads(path.read_text())))
+    except (OSError, ValueError, SiLaError):
+        return None
+
+
 def retabulate(args: argparse.Namespace) -> None:
+    for name in ("learning_runs.parquet", "learning_curves.parquet"):
+        if not (args.out / name).is_file():
+            print(f"learning.py --retabulate: {args.out / name} not found, expected a benchmark's --out folder",
+                  file=sys.stderr)
+            raise SystemExit(2)
     old = pq.read_table(args.out / "learning_runs.parquet").to_pylist()
     rows = pq.read_table(args.out / "learning_curves.parquet").to_pylist()
     runs = []

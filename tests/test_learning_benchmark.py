@@ -54,3 +54,70 @@ def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeyp
     assert len(pq.read_table(tmp_path / "learning_curves.parquet")) == len(curves)
     table = pq.read_table(tmp_path / "learning_table.parquet").to_pylist()
     assert [r["letter"] for r in table] == ["A", "B"] and table[1]["sac_median"] == 1960.0
+
+
+def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_path, monkeypatch) -> None:
+    # Rows written before a TrainConfig field existed hash differently; their config.json, resolved
+    # through today's defaults, is what decides. A config.json for another config is not reused.
+    bench = _bench()
+    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0)
+    runs, curves = [], []
+    for seed in (0, 1):
+        row, rows = _stored_run(bench, "A", "ppo", seed, args)
+        row["config_sha"] = "from-older-code"
+        runs.append(row)
+        curves += rows
+        config = bench.run_config("ppo", seed if seed == 0 else 7, args).to_dict()
+        del config["checkpoint_best"]  # as if written before the field existed (its default applies)
+        folder = tmp_path / "learning_runs" / f"A-ppo-fast-s{seed}"
+        folder.mkdir(parents=True)
+        (folder / "config.json").write_text(bench.json.dumps(config))
+    pq.write_table(pa.Table.from_pylist(runs), tmp_path / "learning_runs.parquet")
+    pq.write_table(pa.Table.from_pylist(curves), tmp_path / "learning_curves.parquet")
+    trained = []
+
+    def fake_run_one(letter, algo, seed, retarget, a, out):
+        trained.append((letter, algo, seed))
+        return runs[seed], [c for c in curves if c["seed"] == seed]
+
+    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
+    monkeypatch.setattr(bench, "load_motion", lambda path: None)
+    monkeypatch.setattr(bench, "run_one", fake_run_one)
+    monkeypatch.setattr(bench.concurrent.futures, "ProcessPoolExecutor", _InlineExecutor)
+    monkeypatch.setattr(sys, "argv", ["learning.py", "--letters", "A", "--algos", "ppo", "--seeds", "0", "1",
+                                      "--resume", "--out", str(tmp_path)])
+    bench.main()
+    assert trained == [("A", "ppo", 1)]  # seed 1's config.json holds seed 7: another config
+
+
+def test_retabulate_of_a_folder_without_tables_exits_2(tmp_path, monkeypatch, capsys) -> None:
+    bench = _bench()
+    monkeypatch.setattr(sys, "argv", ["learning.py", "--retabulate", "--out", str(tmp_path / "nowhere")])
+    try:
+        bench.main()
+    except SystemExit as exc:
+        assert exc.code == 2
+    else:
+        raise AssertionError("--retabulate of a missing folder did not exit")
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "learning_runs.parquet not found" in err
+
+
+class _InlineExecutor:
+    """Runs the submitted calls at once, in this process (the fake run_one cannot be pickled)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def submit(self, fn, *args):
+        import concurrent.futures
+
+        future = concurrent.futures.Future()
+        future.set_result(fn(*args))
+        return future
