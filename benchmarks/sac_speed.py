@@ -17,13 +17,15 @@ from sila_core.training import TrainConfig, _build_model, _make_vec_env
 
 def variants() -> dict[str, TrainConfig]:
     # The issue's baseline: SB3's SAC defaults with the paper's network on the paper's inputs.
-    defaults = TrainConfig.from_preset("sac", "fast", hidden_sizes=(1024, 512), reward_offset=0.0,
-                                       policy_features="none", algo_params={
+    defaults = TrainConfig.from_preset("sac", "fast", hidden_sizes=(1024, 512), reward_offset=0.0, n_envs=2,
+                                       policy_features="none", per_joint_actor=None, pool_joint_scales=False,
+                                       algo_params={
         "train_freq": 1, "gradient_steps": 1, "batch_size": 256, "learning_starts": 1000,
         "actor_delay_updates": 0, "actor_lr_scale": 1.0})
     fast = TrainConfig.from_preset("sac", "fast")
     p = fast.algo_params
-    label = (f"fast preset ({'/'.join(map(str, fast.hidden_sizes))}, {fast.policy_features} inputs, "
+    actor = "per-joint " + "/".join(map(str, fast.per_joint_actor)) if fast.per_joint_actor else "MLP"
+    label = (f"fast preset ({actor} actor, {'/'.join(map(str, fast.hidden_sizes))} critics, {fast.policy_features} inputs, "
              f"train_freq {p['train_freq']}, gradient_steps {p['gradient_steps']}), {fast.n_envs} envs")
     return {f"SB3 defaults, 1024/512, paper inputs, {defaults.n_envs} envs": defaults, label: fast}
 
