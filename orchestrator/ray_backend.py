@@ -119,8 +119,8 @@ def cancel_running(handles: list[Any], cluster: Cluster) -> None:
     An embedded Ray is not asked to cancel: `shutdown` kills its workers anyway, and
     `ray.cancel(force=True)` racing a task that finishes at that instant aborts the whole driver
     (Ray 2.61 core CHECK "Tried to complete task that was not pending", seen once in CI, then
-    exit 1 instead of 130). On a cluster the tasks outlive nothing but the job, so they are
-    cancelled; the caller has done its bookkeeping first, so that race can cost only the exit code.
+    exit 1 instead of 130). On a cluster they are cancelled, so that they stop now rather than when
+    the job ends; the caller has done its bookkeeping first, so that race can cost only the exit code.
     """
     if cluster.started_here and cluster.address == "local":
         return
