@@ -126,6 +126,8 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # against 1959.9 (half-gap 1959.4); not adopted until it holds over seeds on all six letters.
         # Also tried, seed 0, 10 minutes, two runs at a time (half-gaps: B 1987.4, E 1959.4, F 1978.3):
         #   gamma 0.98 (with the skip below)            F 1979.1 at 351 s, 1978.0 at 591 s (3-seed median 1977.1)
+        #   gamma 0.98 (without it)                     B 1985.1 at 599 s, flat from 126 s (median 1984.7);
+        #                                               E 1960.1 at 585 s (median 1959.9)
         #   gamma 0.98, learning rate 6e-4 -> 6e-5      B 1987.7 at 597 s (median 1984.7); E 1959.3 at 158 s,
         #                                               then down to 1957.9 at 404 s; F 1977.3 at 348 s, 1976.3 at 506 s
         #   a linear skip from each joint's 3 normalised channels to its action (zero-initialised, in the
