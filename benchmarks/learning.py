@@ -77,12 +77,17 @@ def config_sha(config: TrainConfig) -> str:
     return hashlib.sha256(json.dumps(config.to_dict(), sort_keys=True).encode()).hexdigest()[:16]
 
 
-def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace, out: Path) -> tuple[dict, list[dict]]:
+def run_folder(args: argparse.Namespace, letter: str, algo: str, seed: int) -> Path:
+    """Where a run's model, config.json and curve go (train's output folder)."""
+    return args.out / "learning_runs" / f"{letter}-{algo}-{args.preset}-s{seed}"
+
+
+def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace) -> tuple[dict, list[dict]]:
     budget = args.minutes * 60.0
     motion = load_motion(args.motion_dir / f"{letter}.txt")
     config = run_config(algo, seed, args)
     # Stop at the first evaluation past the wall-clock budget.
-    result = train(config, motion, out / f"{letter}-{algo}-{args.preset}-s{seed}",
+    result = train(config, motion, run_folder(args, letter, algo, seed),
                    on_evaluation=lambda p: p.wall_seconds >= budget)
     row, curve = summarise(letter, algo, seed, result.curve, retarget, budget)
     row.update({"minutes": args.minutes, "config_sha": config_sha(config), "git_commit": args.git_commit})
@@ -201,7 +206,6 @@ def main() -> None:
         return
 
     args.out.mkdir(parents=True, exist_ok=True)
-    run_dir = args.out / "learning_runs"
     runs: list[dict] = []
     curves: list[dict] = []
     t0 = time.perf_counter()
@@ -213,7 +217,7 @@ def main() -> None:
     jobs = [job for job in all_jobs if job not in done]
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:
-        futures = {pool.submit(run_one, L, algo, seed, retargets[L], args, run_dir): (L, algo, seed)
+        futures = {pool.submit(run_one, L, algo, seed, retargets[L], args): (L, algo, seed)
                    for L, algo, seed in jobs}
         for future in concurrent.futures.as_completed(futures):
             (letter, algo, seed), (row, curve) = futures[future], future.result()
@@ -256,7 +260,8 @@ def stored_runs(args: argparse.Namespace, jobs: list[tuple[str, str, int]]) -> t
         if key not in jobs:
             kept.append(r)
             carried += 1
-        elif r.get("minutes") == args.minutes and wanted[key[1:]] in (r.get("config_sha"), stored_config_sha(args, *key)):
+        elif r.get("minutes") == args.minutes and (r.get("config_sha") == wanted[key[1:]]
+                                                    or stored_config_sha(args, *key) == wanted[key[1:]]):
             kept.append(r)
         else:
             print(f"--resume: not reusing {key} (another config or budget)", flush=True)
@@ -273,7 +278,7 @@ def stored_config_sha(args: argparse.Namespace, letter: str, algo: str, seed: in
 
     A row's own config_sha hashes every field the code had then, so a field added later with a
     default would make every older run of an unchanged preset look different."""
-    path = args.out / "learning_runs" / f"{letter}-{algo}-{args.preset}-s{seed}" / "config.json"
+    path = run_folder(args, letter, algo, seed) / "config.json"
     try:
         return config_sha(TrainConfig.from_dict(json.loads(path.read_text())))
     except (OSError, ValueError, SiLaError):

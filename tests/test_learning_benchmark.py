@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -69,21 +70,23 @@ def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_p
         curves += rows
         config = bench.run_config("ppo", seed if seed == 0 else 7, args).to_dict()
         del config["checkpoint_best"]  # as if written before the field existed (its default applies)
-        folder = tmp_path / "learning_runs" / f"A-ppo-fast-s{seed}"
+        folder = bench.run_folder(SimpleNamespace(out=tmp_path, preset="fast"), "A", "ppo", seed)
         folder.mkdir(parents=True)
         (folder / "config.json").write_text(bench.json.dumps(config))
     pq.write_table(pa.Table.from_pylist(runs), tmp_path / "learning_runs.parquet")
     pq.write_table(pa.Table.from_pylist(curves), tmp_path / "learning_curves.parquet")
     trained = []
 
-    def fake_run_one(letter, algo, seed, retarget, a, out):
+    def fake_run_one(letter, algo, seed, retarget, a):
         trained.append((letter, algo, seed))
         return runs[seed], [c for c in curves if c["seed"] == seed]
 
     monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
     monkeypatch.setattr(bench, "load_motion", lambda path: None)
     monkeypatch.setattr(bench, "run_one", fake_run_one)
-    monkeypatch.setattr(bench.concurrent.futures, "ProcessPoolExecutor", _InlineExecutor)
+    # Threads instead of spawned processes: the fake run_one cannot be pickled.
+    monkeypatch.setattr(bench.concurrent.futures, "ProcessPoolExecutor",
+                        lambda max_workers, mp_context: ThreadPoolExecutor(max_workers))
     monkeypatch.setattr(sys, "argv", ["learning.py", "--letters", "A", "--algos", "ppo", "--seeds", "0", "1",
                                       "--resume", "--out", str(tmp_path)])
     bench.main()
@@ -102,22 +105,3 @@ def test_retabulate_of_a_folder_without_tables_exits_2(tmp_path, monkeypatch, ca
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "learning_runs.parquet not found" in err
 
-
-class _InlineExecutor:
-    """Runs the submitted calls at once, in this process (the fake run_one cannot be pickled)."""
-
-    def __init__(self, *args, **kwargs) -> None:
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        return None
-
-    def submit(self, fn, *args):
-        import concurrent.futures
-
-        future = concurrent.futures.Future()
-        future.set_result(fn(*args))
-        return future
