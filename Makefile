@@ -16,9 +16,9 @@ install: $(STAMP)
 # starting, and its opencv-contrib-python clashes with the headless OpenCV (see README).
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -q -c constraints.txt torch==2.13.0
-	$(BIN)/pip install -q -c constraints.txt -e ".[dev]"
-	$(BIN)/pip install -q --no-deps mediapipe==0.10.14
+	$(BIN)/pip install -q --no-cache-dir -c constraints.txt torch==2.13.0
+	$(BIN)/pip install -q --no-cache-dir -c constraints.txt -e ".[dev]"
+	$(BIN)/pip install -q --no-cache-dir --no-deps mediapipe==0.10.14
 	touch $(STAMP)
 
 # The main job: a quick PD-tuning sweep on embedded Ray (about a minute on 2 cores), then its report.
