@@ -2,7 +2,8 @@
 
 For each letter, algorithm and seed, one training runs for a wall-clock budget (--minutes),
 evaluated with the fixed 2000-step protocol every --eval-every env steps. The table gives, per
-letter: retargeting; per algorithm the score at the budget (the last evaluation that finished
+letter: retargeting; the one-step lookahead controller (a reference, not a policy: the PD
+target that lands each joint on the next reference pose, found on the simulator); per algorithm the score at the budget (the last evaluation that finished
 within it: model.zip; median and min-max over seeds), the best evaluation within the budget
 (best_model.zip, which train() keeps; median), the score at 2 minutes (median); env steps and wall seconds to first beat retargeting and to close half
 of the gap to 2000 (median over seeds, '-' where a seed never got there: then the median
@@ -37,7 +38,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from sila_core.errors import SiLaError
-from sila_core.evaluation import evaluate_retargeting
+from sila_core.evaluation import evaluate_lookahead, evaluate_retargeting
 from sila_core.motion import load_motion
 from sila_core.training import CurvePoint, TrainConfig, git_commit, train
 from sila_core.training_presets import ALGOS
@@ -125,10 +126,12 @@ def _median_or_never(values: list[float | None]) -> float | None:
     return float(statistics.fmean(mid))
 
 
-def table_rows(runs: list[dict], algos: list[str]) -> list[dict]:
+def table_rows(runs: list[dict], algos: list[str], lookahead: dict[str, float] | None = None) -> list[dict]:
     rows = []
     for letter in dict.fromkeys(r["letter"] for r in runs):
         row: dict = {"letter": letter}
+        if lookahead and letter in lookahead:
+            row["lookahead"] = lookahead[letter]
         for algo in algos:
             rs = [r for r in runs if r["letter"] == letter and r["algo"] == algo]
             if not rs:
@@ -154,14 +157,14 @@ def _fmt(v: float | None, spec: str = ".0f") -> str:
 
 
 def print_table(rows: list[dict], algos: list[str], minutes: float) -> str:
-    head = ["letter", "retargeting"]
+    head = ["letter", "retargeting", "1-step lookahead"]
     for a in algos:
         A = a.upper()
         head += [f"{A} @{minutes:g}min median (min-max)", f"{A} best ckpt", f"{A} @2min", f"{A} >retarget steps / s",
                  f"{A} half-gap steps / s", f"{A} steps/s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [r["letter"], f"{r['retargeting']:.1f}"]
+        cells = [r["letter"], f"{r['retargeting']:.1f}", _fmt(r.get("lookahead"), ".1f")]
         for a in algos:
             if f"{a}_median" not in r:
                 cells += ["-"] * 6
@@ -231,11 +234,20 @@ def main() -> None:
             pq.write_table(_arrow_table(curves), args.out / "learning_curves.parquet")
     runs.sort(key=run_order)
     algos = algos_present(runs, ALGOS)  # carried runs may hold algorithms outside --algos
-    rows = table_rows(runs, algos)
+    # After the runs, so that it never competes with them for a core (~10 s a letter).
+    rows = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs]))
     pq.write_table(_arrow_table(rows), args.out / "learning_table.parquet")
     print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
     print_table(rows, algos, args.minutes)
+
+
+def lookahead_scores(motion_dir: Path, letters: list[str]) -> dict[str, float]:
+    """The one-step lookahead controller's score per letter (sila_core.evaluation.LookaheadController):
+    a reference for how much of retargeting's gap a reactive correction with a perfect one-step
+    model removes. Letters whose motion file is missing are left out."""
+    paths = {L: motion_dir / f"{L}.txt" for L in dict.fromkeys(letters)}
+    return {L: evaluate_lookahead(load_motion(p)).total for L, p in paths.items() if p.is_file()}
 
 
 def algos_present(runs: list[dict], algos: list[str] | tuple[str, ...]) -> list[str]:
@@ -302,7 +314,7 @@ def retabulate(args: argparse.Namespace) -> None:
         row.update({k: r[k] for k in ("minutes", "config_sha", "git_commit") if k in r})
         runs.append(row)
     algos = algos_present(runs, args.algos)
-    table = table_rows(runs, algos)
+    table = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs]))
     pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
     pq.write_table(_arrow_table(table), args.out / "learning_table.parquet")
     print_table(table, algos, args.minutes)  # pass the --minutes the runs had

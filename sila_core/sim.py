@@ -132,6 +132,16 @@ class HandSim:
         quat = np.array([s[5] for s in links])
         return HandState(q, qd, pos, quat)
 
+    def save_state(self) -> int:
+        """Snapshot the physics state (for one-step lookahead); restore it with restore_state."""
+        return p.saveState(physicsClientId=self._client)
+
+    def restore_state(self, state_id: int, time: float, *, discard: bool = False) -> None:
+        p.restoreState(stateId=state_id, physicsClientId=self._client)
+        self.time = time
+        if discard:
+            p.removeState(state_id, physicsClientId=self._client)
+
     # ---- control --------------------------------------------------------------------
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
         """One control step: hold PD targets (clipped to the limits) for `substeps` physics steps."""

@@ -46,8 +46,13 @@ def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeyp
     monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
     monkeypatch.setattr(bench, "load_motion", lambda path: None)
     monkeypatch.setattr(bench, "run_one", lambda *a: (_ for _ in ()).throw(AssertionError("trained a stored run")))
+    # The lookahead column: scored per letter whose motion file exists (only A's here).
+    motions = tmp_path / "motions"
+    motions.mkdir()
+    (motions / "A.txt").write_text("")
+    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion: SimpleNamespace(total=1970.0))
     monkeypatch.setattr(sys, "argv", ["learning.py", "--letters", "A", "--algos", "ppo", "--seeds", "0", "--resume",
-                                      "--out", str(tmp_path)])
+                                      "--out", str(tmp_path), "--motion-dir", str(motions)])
     bench.main()
     kept = pq.read_table(tmp_path / "learning_runs.parquet").to_pylist()
     assert sorted((r["letter"], r["algo"], r["seed"]) for r in kept) == [("A", "ppo", 0), ("B", "ppo", 0), ("B", "sac", 0)]
@@ -55,6 +60,7 @@ def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeyp
     assert len(pq.read_table(tmp_path / "learning_curves.parquet")) == len(curves)
     table = pq.read_table(tmp_path / "learning_table.parquet").to_pylist()
     assert [r["letter"] for r in table] == ["A", "B"] and table[1]["sac_median"] == 1960.0
+    assert table[0]["lookahead"] == 1970.0 and table[1]["lookahead"] is None
 
 
 def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_path, monkeypatch) -> None:
@@ -84,6 +90,7 @@ def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_p
     monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
     monkeypatch.setattr(bench, "load_motion", lambda path: None)
     monkeypatch.setattr(bench, "run_one", fake_run_one)
+    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion: SimpleNamespace(total=1970.0))
     # Threads instead of spawned processes: the fake run_one cannot be pickled.
     monkeypatch.setattr(bench.concurrent.futures, "ProcessPoolExecutor",
                         lambda max_workers, mp_context: ThreadPoolExecutor(max_workers))

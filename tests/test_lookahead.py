@@ -1,0 +1,62 @@
+"""The one-step lookahead controller: a reference point for what reactive correction can reach."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sila_core.env import ImitationEnv
+from sila_core.errors import ConfigError
+from sila_core.evaluation import LookaheadController, evaluate, evaluate_lookahead, evaluate_retargeting
+from sila_core.motion import load_motion, random_motion
+
+
+def test_with_no_iterations_it_is_retargeting() -> None:
+    motion = random_motion(0)
+    assert evaluate(LookaheadController(iterations=0), motion, 300).total == evaluate_retargeting(motion, 300).total
+
+
+def test_it_closes_most_of_retargetings_gap_on_random_motions() -> None:
+    # Measured on random_motion(0..2), 400 steps: retargeting 396.7-397.6, lookahead 399.93-399.96.
+    for seed in range(3):
+        motion = random_motion(seed)
+        base = evaluate_retargeting(motion, 400).total
+        ahead = evaluate_lookahead(motion, 400).total
+        assert ahead - base > 0.8 * (400 - base), (seed, base, ahead)
+
+
+def test_choosing_targets_leaves_the_simulation_untouched() -> None:
+    env = ImitationEnv(random_motion(1))
+    try:
+        obs, _ = env.reset(seed=0, options={"start_time": 0.3})
+        env.step(np.zeros(15))
+        before = env.sim.joint_state(), env.time
+        controller = LookaheadController()
+        first = controller.targets(env, obs)
+        np.testing.assert_array_equal(controller.targets(env, obs), first)
+        after = env.sim.joint_state(), env.time
+        np.testing.assert_array_equal(before[0][0], after[0][0])
+        np.testing.assert_array_equal(before[0][1], after[0][1])
+        assert before[1] == after[1]
+    finally:
+        env.close()
+
+
+def test_same_motion_same_score() -> None:
+    motion = random_motion(2)
+    assert evaluate_lookahead(motion, 200).total == evaluate_lookahead(motion, 200).total
+
+
+def test_on_the_authors_letter_b_it_passes_the_half_gap(authors_motion_dir: Path) -> None:
+    # Measured: retargeting 1974.7, lookahead 1990.7-1991.2 (half-gap 1987.35).
+    motion = load_motion(authors_motion_dir / "B.txt")
+    base = evaluate_retargeting(motion).total
+    assert evaluate_lookahead(motion).total > (base + 2000) / 2
+
+
+@pytest.mark.parametrize(("kwargs", "word"), [({"iterations": -1}, "iterations"), ({"probe": 0.0}, "probe")])
+def test_bad_settings_are_refused(kwargs: dict, word: str) -> None:
+    with pytest.raises(ConfigError, match=word):
+        LookaheadController(**kwargs)
