@@ -86,7 +86,15 @@ class _PerJointExtractor(nn.Module):
 
 
 class PerJointActorCriticPolicy(ActorCriticPolicy):
-    """PPO policy: shared per-joint actor (`joint_net_arch`), MLP critic (`net_arch["vf"]`)."""
+    """PPO policy: shared per-joint actor (`joint_net_arch`), MLP critic (`net_arch["vf"]`).
+
+    `exploration_noise` (set by training, not saved): when it is an object with
+    `sample(shape) -> ndarray` of unit-variance noise, rollout actions are mean + std * that
+    noise instead of independent Gaussian draws (training.CorrelatedNoise). Their log-probs are
+    still the Gaussian's, which PPO's ratio uses.
+    """
+
+    exploration_noise: Any = None
 
     def __init__(self, *args: Any, joint_net_arch: Sequence[int] = (64, 64), **kwargs: Any) -> None:
         self.joint_net_arch = tuple(int(h) for h in joint_net_arch)
@@ -104,6 +112,19 @@ class PerJointActorCriticPolicy(ActorCriticPolicy):
         nn.init.orthogonal_(self.action_net.weight, gain=0.01)
         nn.init.zeros_(self.action_net.bias)
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        if deterministic or self.exploration_noise is None:
+            return super().forward(obs, deterministic)
+        # SB3's ActorCriticPolicy.forward with the sample drawn from exploration_noise.
+        latent_pi, latent_vf = self.mlp_extractor(self.extract_features(obs))
+        values = self.value_net(latent_vf)
+        distribution = self._get_action_dist_from_latent(latent_pi)
+        gaussian = distribution.distribution
+        noise = th.as_tensor(self.exploration_noise.sample(tuple(gaussian.mean.shape)), dtype=gaussian.mean.dtype)
+        actions = gaussian.mean + gaussian.stddev * noise
+        log_prob = distribution.log_prob(actions)
+        return actions.reshape((-1, *self.action_space.shape)), values, log_prob
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         return {**super()._get_constructor_parameters(), "joint_net_arch": self.joint_net_arch}

@@ -159,6 +159,9 @@ class TrainConfig:
             raise ConfigError(
                 f"algo_params: learning_rate_final and learning_rate_anneal_steps go together, got only {lr_anneal[0]}"
             )
+        rho = self.algo_params.get("noise_correlation")
+        if rho is not None and (isinstance(rho, bool) or not isinstance(rho, (int, float)) or not 0 <= rho < 1):
+            raise ConfigError(f"algo_params.noise_correlation: {rho!r}, expected a number in [0, 1)")
         for key in ("learning_rate", "gamma", "learning_rate_final"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
@@ -176,6 +179,8 @@ class TrainConfig:
                 )
             if self.algo_params.get("use_sde"):
                 raise ConfigError("per_joint_actor: not available with algo_params.use_sde, expected use_sde false")
+        elif self.algo == "ppo" and self.algo_params.get("noise_correlation"):
+            raise ConfigError("algo_params.noise_correlation: for PPO it needs per_joint_actor, got per_joint_actor null")
         if self.pool_joint_scales and not (self.normalize_observations and self.policy_features == "tracking"):
             raise ConfigError(
                 "pool_joint_scales: true, expected it only with normalize_observations: true and policy_features: tracking"
@@ -425,6 +430,35 @@ def _algo_class(algo: str) -> Any:
     return {"ppo": PPO, "sac": SAC}[algo]
 
 
+class CorrelatedNoise:
+    """Unit-variance Gaussian noise, correlated in time: z_t = rho z_(t-1) + sqrt(1 - rho^2) e_t.
+
+    White noise on 240 Hz PD targets makes the joint velocities jitter, and the policy that
+    scores best under that jitter is not the one that scores best without it: feedback on the
+    pose error then amplifies the noise into velocity error. Letter B, a linear controller
+    ref + k (ref - q), target noise of std 0.03 rad, 1000 steps (mean of 2 noise seeds): under
+    white noise k barely matters on the paper's reward (942.5 at k = 0, 944.2 at 2, 943.6 at 4)
+    and k = 0 is best on PPO's softer-velocity train_reward (894.7 against 879.0 at 4); under
+    AR(1) noise with rho 0.98, k = 4 is clearly best on both (987.7 against 960.3 at k = 0 on the
+    paper's reward). Without noise k = 4 is best too (1992.2 per 2000 steps; retargeting 1974.7).
+    Pink noise (Eberhard et al., ICLR 2023) makes the same case for correlated exploration.
+    """
+
+    def __init__(self, correlation: float, seed: int | None) -> None:
+        self.correlation = float(correlation)
+        self._rng = np.random.default_rng(seed)
+        self._state: np.ndarray | None = None
+
+    def sample(self, shape: tuple[int, ...]) -> np.ndarray:
+        white = self._rng.standard_normal(shape)
+        if self._state is None or self._state.shape != shape:
+            self._state = white
+        else:
+            rho = self.correlation
+            self._state = rho * self._state + np.sqrt(1.0 - rho * rho) * white
+        return self._state
+
+
 @functools.cache
 def _residual_sac_class() -> Any:
     from stable_baselines3 import SAC
@@ -440,12 +474,34 @@ def _residual_sac_class() -> Any:
 
         actor_delay_updates: int = 0
         actor_lr_scale: float = 1.0
+        noise_correlation: float = 0.0
+        _noise: CorrelatedNoise | None = None
 
         def _update_learning_rate(self, optimizers: Any) -> None:
             super()._update_learning_rate(optimizers)
             scale = 0.0 if self._n_updates < self.actor_delay_updates else self.actor_lr_scale
             for group in self.actor.optimizer.param_groups:
                 group["lr"] = group["lr"] * scale
+
+        def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> tuple[Any, Any]:
+            """SB3's sampling, except that after the warm-up the Gaussian noise of the squashed
+            policy is an AR(1) process per env and joint (see CorrelatedNoise) when
+            noise_correlation > 0. Off-policy SAC may explore with any noise."""
+            if self.noise_correlation <= 0 or self.num_timesteps < learning_starts or action_noise is not None:
+                return super()._sample_action(learning_starts, action_noise, n_envs)
+            import torch
+
+            if self._noise is None:
+                self._noise = CorrelatedNoise(self.noise_correlation, self.seed)
+            obs, _ = self.policy.obs_to_tensor(self._last_obs)
+            with torch.no_grad():
+                mean, log_std, _ = self.actor.get_action_dist_params(obs)
+            noise = self._noise.sample(tuple(mean.shape))
+            scaled = np.tanh(mean.numpy() + np.exp(log_std.numpy()) * noise)
+            return self.policy.unscale_action(scaled), scaled
+
+        def _excluded_save_params(self) -> list[str]:
+            return [*super()._excluded_save_params(), "_noise"]
 
     return ResidualSAC
 
@@ -593,6 +649,7 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
         params["train_freq"] = tuple(params["train_freq"])
     actor_delay = int(params.pop("actor_delay_updates", 0))
     actor_lr_scale = float(params.pop("actor_lr_scale", 1.0))
+    noise_correlation = float(params.pop("noise_correlation", 0.0))
     klass = _residual_sac_class() if config.algo == "sac" else _algo_class(config.algo)
     policy: Any = "MlpPolicy"
     if config.per_joint_actor is not None:
@@ -607,6 +664,9 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     model.set_logger(Logger(folder=None, output_formats=[]))
     if config.algo == "sac":
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
+        model.noise_correlation = noise_correlation
+    elif noise_correlation > 0:
+        model.policy.exploration_noise = CorrelatedNoise(noise_correlation, config.seed)
     with torch.no_grad():
         if config.algo == "sac":
             actor = model.policy.actor

@@ -34,13 +34,15 @@ SB3_KWARGS: dict[str, frozenset[str]] = {
 # log_std_anneal_steps, at each rollout start), learning_rate_final and
 # learning_rate_anneal_steps (both: learning_rate -> learning_rate_final, linearly in env steps,
 # then held), n_critics (SAC), actor_delay_updates and actor_lr_scale (SAC: critic burn-in and a
-# slower actor, see training.ResidualSAC).
+# slower actor, see training.ResidualSAC), noise_correlation (AR(1) exploration noise,
+# training.CorrelatedNoise; PPO needs the per-joint actor for it).
 SPECIAL_KEYS: dict[str, frozenset[str]] = {
     "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init", "log_std_final",
-                      "log_std_anneal_steps", "learning_rate_final", "learning_rate_anneal_steps"}),
+                      "log_std_anneal_steps", "learning_rate_final", "learning_rate_anneal_steps",
+                      "noise_correlation"}),
     "sac": frozenset({
         "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale",
-        "learning_rate_final", "learning_rate_anneal_steps",
+        "learning_rate_final", "learning_rate_anneal_steps", "noise_correlation",
     }),
 }
 
