@@ -50,6 +50,7 @@ from sila_core.policy_features import (
     policy_observation,
 )
 from sila_core.reward import TERMS, RewardConfig
+from sila_core.train_reward import WindowedVelocityReward
 from sila_core.training_presets import ALGOS, PRESETS, SB3_KWARGS, SPECIAL_KEYS, preset_values
 
 # Names the observation layout documented in sila_core.env; a policy saved for another layout
@@ -108,6 +109,9 @@ class TrainConfig:
     # queries its policy at 30 Hz, i.e. 8 here). Steps, budgets and curves count env
     # (control) steps whatever this is.
     action_repeat: int = 1
+    # Training only: the reward's velocity term from the mean velocities over this many control
+    # steps instead of the instantaneous ones (sila_core.train_reward; 1: instantaneous).
+    train_velocity_window: int = 1
     eval_every: int = 20_000  # env steps (all envs together) between evaluations
     eval_steps: int = 2000
     checkpoint_best: bool = True  # also keep best_model.zip
@@ -118,7 +122,7 @@ class TrainConfig:
         if self.preset not in PRESETS:
             raise ConfigError(f"preset: {self.preset!r}, expected one of {', '.join(PRESETS)}")
         for name, low in (("total_steps", 0), ("seed", 0), ("n_envs", 1), ("eval_every", 1), ("eval_steps", 1),
-                          ("action_repeat", 1)):
+                          ("action_repeat", 1), ("train_velocity_window", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ConfigError(f"{name}: {v!r}, expected an integer >= {low}")
@@ -228,6 +232,7 @@ class TrainConfig:
             "reward_offset": self.reward_offset,
             "train_reward": None if self.train_reward is None else asdict(self.train_reward),
             "action_repeat": self.action_repeat,
+            "train_velocity_window": self.train_velocity_window,
             "eval_every": self.eval_every,
             "eval_steps": self.eval_steps,
             "checkpoint_best": self.checkpoint_best,
@@ -573,13 +578,15 @@ class _EnvFactory:
     """Builds one training env (its wrappers in order)."""
 
     def __init__(
-        self, motion: ReferenceMotion, config: EnvConfig, features: str, reward_offset: float = 0.0, repeat: int = 1
+        self, motion: ReferenceMotion, config: EnvConfig, features: str, reward_offset: float = 0.0, repeat: int = 1,
+        velocity_window: int = 1,
     ) -> None:
         self.motion = motion
         self.config = config
         self.features = features
         self.reward_offset = reward_offset
         self.repeat = repeat
+        self.velocity_window = velocity_window
 
     def __call__(self) -> Any:
         import torch
@@ -587,6 +594,8 @@ class _EnvFactory:
 
         torch.set_num_threads(1)  # workers only step physics; never let torch spawn threads there
         env: Any = ImitationEnv(self.motion, self.config)
+        if self.velocity_window > 1:
+            env = WindowedVelocityReward(env, self.velocity_window)
         if self.repeat > 1:
             env = ActionRepeat(env, self.repeat)
         if self.features != "none":
@@ -602,7 +611,8 @@ def _make_vec_env(config: TrainConfig, motion: ReferenceMotion) -> Any:
 
     env_config = config.env if config.train_reward is None else replace(config.env, reward=config.train_reward)
     fns = [
-        _EnvFactory(motion, env_config, config.policy_features, config.reward_offset, config.action_repeat)
+        _EnvFactory(motion, env_config, config.policy_features, config.reward_offset, config.action_repeat,
+                    config.train_velocity_window)
         for _ in range(config.n_envs)
     ]
     # All envs step in this process. An env step takes ~0.2 ms and a SubprocVecEnv pipe round
