@@ -112,8 +112,8 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         # pose-error gain was 0.1-0.24 for most joints, where the linear controller
         # ref + k (ref - q) scores 1985.6 at k = 1 and 1991.0 at k = 4. Seed 0, two runs at a time,
         # score at 100k steps / ~390 s / the 10-minute mark, half-gaps B 1987.35, E 1959.4:
-        #   instantaneous (before)   B 1985.5 (101 s) / 1984.2 / 1984.9 (3-seed median 1984.7);
-        #                            E 3-seed median 1959.9 at 10 minutes
+        #   instantaneous (before)   B 1985.5 (101 s) / 1984.2 / 1984.7 (3-seed median 1984.7);
+        #                            E 1959.8 at 10 minutes (3-seed median 1959.9)
         #   8-step window (preset)   B 1985.2 / 1987.6 / 1987.5; E 1948.2 / 1962.7 / 1962.1
         "train_velocity_window": 8,
         # Exploration std e^-1 = 0.37 of the action unit (0.11 rad) with the per-joint actor.
