@@ -199,7 +199,7 @@ def test_a_short_training_beats_the_zero_action_policy() -> None:
     cfg = TrainConfig.from_preset(
         "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32),
         env={"action_mode": "absolute", "episode_steps": 200}, policy_features="none", per_joint_actor=None,
-        pool_joint_scales=False, train_reward=None,
+        pool_joint_scales=False, train_reward=None, train_velocity_window=1,
         algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},
     )
 
