@@ -23,6 +23,7 @@ import numpy as np
 
 from sila_core.env import ImitationEnv
 from sila_core.errors import ConfigError
+from sila_core.reward import TERMS
 
 
 class WindowedVelocityReward(gym.Wrapper):
@@ -36,7 +37,7 @@ class WindowedVelocityReward(gym.Wrapper):
         super().__init__(env)
         self.window = window
         reward = env.config.reward
-        self._w_velocity = float(reward.weights[1])
+        self._w_velocity = float(reward.weights[TERMS.index("velocity")])
         self._k_velocity = float(reward.k_velocity)
         self._dt = env.dt
         self._angles: deque[np.ndarray] = deque(maxlen=window + 1)

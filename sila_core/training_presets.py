@@ -143,7 +143,7 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         #                                               E 1960.1 at 585 s (median 1959.9)
         #   gamma 0.98, learning rate 6e-4 -> 6e-5      B 1987.7 at 597 s (median 1984.7); E 1959.3 at 158 s,
         #                                               then down to 1957.9 at 404 s; F 1977.3 at 348 s, 1976.3 at 506 s
-        #   learning rate 1e-3 -> 3e-5                   B 1987.3 at 604 s (half-gap 1987.35); E 1958.5 at 586 s;
+        #   learning rate 1e-3 -> 3e-5                   B 1987.3 at 587 s (half-gap 1987.35); E 1958.5 at 586 s;
         #                                               F 1977.7 at 302 s (stopped)
         #   log-std -1 -> -3 over 400k steps            B 1984.4 at 267 s, E 1956.6 at 285 s (stopped)
         #   the same on the paper's reward              B 1985.2 at 280 s, E 1956.2 at 250 s (stopped)

@@ -25,10 +25,9 @@ def rollout(motion, window: int, gain: float, noise: float, steps: int, seed: in
             base = env.unwrapped
             ref = base.reference_target()
             target = ref + gain * (ref - base._state.angles) + noise * rng.standard_normal(15)
-            _, reward, _, _, info = env.step(np.clip(target, 0.0, 2.0) - 1.0)  # absolute: target = action + 1
+            _, reward, _, _, _ = env.step(np.clip(target, 0.0, 2.0) - 1.0)  # absolute: target = action + 1
             wrapped += reward
-            plain += info["reward_pose"] * 0.5 / 0.9 + info["reward_velocity"] * 0.05 / 0.9 + \
-                info["reward_end_effector"] * 0.15 / 0.9 + info["reward_root"] * 0.2 / 0.9
+            plain += base.last_terms.total  # the env's own reward for the same step
     finally:
         env.close()
     return wrapped, plain
