@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -60,3 +61,25 @@ def test_on_the_authors_letter_b_it_passes_the_half_gap(authors_motion_dir: Path
 def test_bad_settings_are_refused(kwargs: dict, word: str) -> None:
     with pytest.raises(ConfigError, match=word):
         LookaheadController(**kwargs)
+
+
+def test_cli_evaluate_scores_the_lookahead_controller(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from orchestrator.cli import main
+
+    path = random_motion(3).save(tmp_path / "m.parquet")
+    assert main(["evaluate", str(path), "--steps", "200", "--json"]) == 0
+    base = json.loads(capsys.readouterr().out)
+    assert main(["evaluate", str(path), "--steps", "200", "--json", "--controller", "lookahead"]) == 0
+    ahead = json.loads(capsys.readouterr().out)
+    assert ahead["controller"] != base["controller"]
+    assert ahead["total"] == pytest.approx(evaluate_lookahead(random_motion(3), 200).total)
+    assert ahead["total"] > base["total"]
+
+
+def test_cli_evaluate_refuses_a_controller_with_a_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from orchestrator.cli import main
+
+    path = random_motion(3).save(tmp_path / "m.parquet")
+    assert main(["evaluate", str(path), "--policy", str(tmp_path / "model.zip"), "--controller", "lookahead"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--controller lookahead" in err and len(err.splitlines()) == 1

@@ -9,12 +9,17 @@ from pathlib import Path
 from typing import Any
 
 from sila_core.env import EnvConfig
-from sila_core.evaluation import EvaluationResult, evaluate_retargeting
+from sila_core.errors import ConfigError
+from sila_core.evaluation import EvaluationResult, evaluate_lookahead, evaluate_retargeting
 from sila_core.motion import load_motion
 from sila_core.sim import SimConfig
 
 NAME = "evaluate"
-HELP = "Score retargeting (PD target = reference pose) or a saved policy on a motion over N steps."
+HELP = "Score retargeting (PD target = reference pose), the lookahead reference or a saved policy on a motion."
+
+# Controllers that need no training. lookahead is a reference point, not a policy: it searches the
+# simulator itself each step for the target that lands on the next reference pose.
+CONTROLLERS = {"retargeting": evaluate_retargeting, "lookahead": evaluate_lookahead}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -26,6 +31,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="FILE.rrd", default=None,
                    help="also write a Rerun recording of the episode (open it with `sila-orchestrate view FILE.rrd`)")
     p.add_argument("--policy", default=None, help="score this saved policy (DIR/model.zip from `train`) instead of retargeting")
+    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="retargeting",
+                   help="without --policy: retargeting (the paper's baseline, default) or lookahead (the one-step "
+                        "lookahead reference, ~5x slower)")
 
 
 def print_result(result: EvaluationResult, as_json: bool) -> None:
@@ -44,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
         from orchestrator.recordings import check_recording_path
 
         record = check_recording_path(args.record)
+    controller = getattr(args, "controller", "retargeting")
+    if getattr(args, "policy", None) and controller != "retargeting":
+        raise ConfigError(f"--controller {controller}: a saved policy is its own controller; give --policy or --controller")
     motion = load_motion(args.motion)
     if getattr(args, "policy", None):
         # A policy is scored with the env config it was trained with (gains, action mode).
@@ -55,10 +66,10 @@ def run(args: argparse.Namespace) -> int:
             _save_recording(result, record, policy=str(args.policy), motion_file=str(args.motion))
         return 0
     config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd))
-    result = evaluate_retargeting(motion, args.steps, config)
+    result = CONTROLLERS[controller](motion, args.steps, config)
     print_result(result, args.json)
     if record is not None:
-        _save_recording(result, record, algorithm="retargeting", env_config=config, motion_file=str(args.motion))
+        _save_recording(result, record, algorithm=controller, env_config=config, motion_file=str(args.motion))
     return 0
 
 
