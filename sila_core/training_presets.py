@@ -234,6 +234,18 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         #   the paper's reward (preset)            1922.1 / 1948.7 / 1950.8 (1951.1 at 530 s)
         # SAC's exploration noise starts small (log-std -3), so the velocity jitter that made PPO
         # need a softer velocity term does not arise.
+        # Its velocity term is still measured over 8 control steps (33 ms), as PPO's is
+        # (sila_core.train_reward): SAC's gap on letter B is also velocity (velocity sum 96.9 of
+        # 111.1 against pose 1108.4 of 1111.1, seed 0). Seed 0, two runs at a time, score at 20k
+        # steps / ~310 s / the 10-minute mark (half-gaps B 1987.35, E 1959.35):
+        #   instantaneous (before)        B 1980.6 / - / 1983.1 (3-seed median 1983.3); E 1940.8 / - / 1957.5
+        #   8-step window (preset)        B 1982.7 / 1985.0 / 1985.2; E 1942.9 / 1958.7 / 1958.6
+        #   16-step window                B 1981.5 / 1984.6 / 1984.3; E 1942.4 / 1958.9 / 1958.7
+        #   8-step window + PPO's k_velocity 0.03 / weight 0.15
+        #                                 B 1982.1 / 1984.3 / 1985.0; E 1937.1 / 1959.0 / 1959.0
+        #   8-step window, 16 updates per 64 transitions (330 env steps/s)
+        #                                 B 1984.4 / 1984.9 at 100k, 302 s / 1985.3; E 1952.0 / 1958.1 / 1958.6
+        "train_velocity_window": 8,
         "eval_every": 20_000,
         "algo_params": {
             "learning_rate": 3e-4, "gamma": 0.95, "batch_size": 256, "buffer_size": 300_000,
