@@ -115,7 +115,7 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         #   instantaneous (before)   B 1985.5 (101 s) / 1984.2 / 1984.7 (3-seed median 1984.7);
         #                            E 1959.8 at 10 minutes (3-seed median 1959.9)
         #   8-step window (preset)   B 1985.2 / 1987.6 / 1987.5; E 1948.2 / 1962.7 / 1962.1
-        #   16-step window           B 1986.9 at 280k / 1987.7 / 1987.4; E 1961.3 at 260k / 1962.2 / 1962.4
+        #   16-step window           B 1986.9 at 280k / 1987.7 / 1987.4; E 1961.3 at 260k / 1961.7 / 1962.4
         "train_velocity_window": 8,
         # Exploration std e^-1 = 0.37 of the action unit (0.11 rad) with the per-joint actor.
         # Letter D, seed 0, two runs at a time, score at ~100k steps / the best by ~380 s:
