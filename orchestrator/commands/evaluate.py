@@ -52,18 +52,19 @@ def run(args: argparse.Namespace) -> int:
         from orchestrator.recordings import check_recording_path
 
         record = check_recording_path(args.record)
+    policy = getattr(args, "policy", None)
     controller = getattr(args, "controller", "retargeting")
-    if getattr(args, "policy", None) and controller != "retargeting":
+    if policy and controller != "retargeting":
         raise ConfigError(f"--controller {controller}: a saved policy is its own controller; give --policy or --controller")
     motion = load_motion(args.motion)
-    if getattr(args, "policy", None):
+    if policy:
         # A policy is scored with the env config it was trained with (gains, action mode).
         from sila_core.training import evaluate_policy
 
-        result = evaluate_policy(args.policy, motion, args.steps)
+        result = evaluate_policy(policy, motion, args.steps)
         print_result(result, args.json)
         if record is not None:
-            _save_recording(result, record, policy=str(args.policy), motion_file=str(args.motion))
+            _save_recording(result, record, policy=str(policy), motion_file=str(args.motion))
         return 0
     config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd))
     result = CONTROLLERS[controller](motion, args.steps, config)
