@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import torch as th
-from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.policies import ActorCriticPolicy, ContinuousCritic
 from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
@@ -34,6 +34,14 @@ def _mlp(in_size: int, hidden_sizes: Sequence[int], activation_fn: type[nn.Modul
     return nn.Sequential(*layers), (hidden_sizes[-1] if hidden_sizes else in_size)
 
 
+def joint_inputs(obs: th.Tensor, joint_one_hot: th.Tensor) -> th.Tensor:
+    """(batch, tracking inputs) -> (batch, NUM_JOINTS, JOINT_INPUT_SIZE): each joint's own inputs."""
+    batch = obs.shape[0]
+    phase = obs[:, TRACKING_PHASE_INDEX, None, None].expand(batch, NUM_JOINTS, 1)
+    channels = th.stack([obs[:, c] for c in TRACKING_JOINT_CHANNELS], dim=-1)
+    return th.cat([phase, channels, joint_one_hot.expand(batch, NUM_JOINTS, NUM_JOINTS)], dim=-1)
+
+
 class JointSharedTrunk(nn.Module):
     """(batch, tracking inputs) -> (batch, NUM_JOINTS * hidden_sizes[-1]): the shared MLP per joint."""
 
@@ -42,14 +50,8 @@ class JointSharedTrunk(nn.Module):
         self.net, self.latent_size = _mlp(JOINT_INPUT_SIZE, hidden_sizes, activation_fn)
         self.register_buffer("joint_one_hot", th.eye(NUM_JOINTS), persistent=False)
 
-    def joint_inputs(self, obs: th.Tensor) -> th.Tensor:
-        batch = obs.shape[0]
-        phase = obs[:, TRACKING_PHASE_INDEX, None, None].expand(batch, NUM_JOINTS, 1)
-        channels = th.stack([obs[:, c] for c in TRACKING_JOINT_CHANNELS], dim=-1)
-        return th.cat([phase, channels, self.joint_one_hot.expand(batch, NUM_JOINTS, NUM_JOINTS)], dim=-1)
-
     def forward(self, obs: th.Tensor) -> th.Tensor:
-        return self.net(self.joint_inputs(obs)).reshape(obs.shape[0], -1)
+        return self.net(joint_inputs(obs, self.joint_one_hot)).reshape(obs.shape[0], -1)
 
 
 class JointSharedHead(nn.Linear):
@@ -144,16 +146,69 @@ class PerJointActor(Actor):
         return {**super()._get_constructor_parameters(), "joint_net_arch": self.joint_net_arch}
 
 
-class PerJointSACPolicy(SACPolicy):
-    """SAC policy: shared per-joint actor (`joint_net_arch`), MLP critics (`net_arch["qf"]`)."""
+class PerJointCritic(ContinuousCritic):
+    """SAC critics Q(s, a) = sum over joints of q(phase, joint j's channels, one-hot j, a_j), one
+    shared MLP per critic, plus (with `with_mlp`) SB3's MLP critic over all inputs.
 
-    def __init__(self, *args: Any, joint_net_arch: Sequence[int] = (64, 64), **kwargs: Any) -> None:
-        self.joint_net_arch = tuple(int(h) for h in joint_net_arch)
+    The reward is close to additive over joints for small tracking errors (exp(-x) ~ 1 - x of a
+    sum over joints), so the per-joint part sees 15 samples of one function per transition, as
+    the per-joint actor does; the MLP part keeps the coupling (one pose term, fingertips).
+    """
+
+    def __init__(self, *args: Any, joint_critic_arch: Sequence[int] = (64, 64), with_mlp: bool = True,
+                 **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+        self.with_mlp = bool(with_mlp)
+        activation_fn = kwargs.get("activation_fn", nn.ReLU)
+        self.joint_trunks = nn.ModuleList()
+        for _ in range(self.n_critics):
+            trunk, latent = _mlp(JOINT_INPUT_SIZE + 1, joint_critic_arch, activation_fn)
+            self.joint_trunks.append(nn.Sequential(trunk, nn.Linear(latent, 1)))
+        self.register_buffer("joint_one_hot", th.eye(NUM_JOINTS), persistent=False)
+
+    def _joint_q(self, index: int, obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        joint_in = th.cat([joint_inputs(obs, self.joint_one_hot), actions[:, :, None]], dim=-1)
+        return self.joint_trunks[index](joint_in).sum(dim=1)
+
+    def forward(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, ...]:
+        with th.set_grad_enabled(not self.share_features_extractor):
+            features = self.extract_features(obs, self.features_extractor)
+        mlp_in = th.cat([features, actions], dim=1)
+        return tuple(
+            self._joint_q(i, features, actions) + (q_net(mlp_in) if self.with_mlp else 0.0)
+            for i, q_net in enumerate(self.q_networks)
+        )
+
+    def q1_forward(self, obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        with th.no_grad():
+            features = self.extract_features(obs, self.features_extractor)
+        q = self._joint_q(0, features, actions)
+        return q + self.q_networks[0](th.cat([features, actions], dim=1)) if self.with_mlp else q
+
+
+class PerJointSACPolicy(SACPolicy):
+    """SAC policy: shared per-joint actor (`joint_net_arch`), MLP critics (`net_arch["qf"]`), or
+    per-joint critics (`joint_critic_arch`, see PerJointCritic)."""
+
+    def __init__(self, *args: Any, joint_net_arch: Sequence[int] = (64, 64),
+                 joint_critic_arch: Sequence[int] | None = None, joint_critic_with_mlp: bool = True,
+                 **kwargs: Any) -> None:
+        self.joint_net_arch = tuple(int(h) for h in joint_net_arch)
+        self.joint_critic_arch = None if joint_critic_arch is None else tuple(int(h) for h in joint_critic_arch)
+        self.joint_critic_with_mlp = bool(joint_critic_with_mlp)
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor: Any = None) -> ContinuousCritic:
+        if self.joint_critic_arch is None:
+            return super().make_critic(features_extractor)
+        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
+        return PerJointCritic(**critic_kwargs, joint_critic_arch=self.joint_critic_arch,
+                              with_mlp=self.joint_critic_with_mlp).to(self.device)
 
     def make_actor(self, features_extractor: Any = None) -> PerJointActor:
         actor_kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
         return PerJointActor(**actor_kwargs, joint_net_arch=self.joint_net_arch).to(self.device)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
-        return {**super()._get_constructor_parameters(), "joint_net_arch": self.joint_net_arch}
+        return {**super()._get_constructor_parameters(), "joint_net_arch": self.joint_net_arch,
+                "joint_critic_arch": self.joint_critic_arch, "joint_critic_with_mlp": self.joint_critic_with_mlp}

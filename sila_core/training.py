@@ -163,15 +163,30 @@ class TrainConfig:
             raise ConfigError(
                 f"algo_params: learning_rate_final and learning_rate_anneal_steps go together, got only {lr_anneal[0]}"
             )
+        ent_anneal = [k for k in ("ent_coef_final", "ent_coef_anneal_steps") if k in self.algo_params]
+        if len(ent_anneal) == 1:
+            raise ConfigError(f"algo_params: ent_coef_final and ent_coef_anneal_steps go together, got only {ent_anneal[0]}")
+        if ent_anneal and not isinstance(self.algo_params.get("ent_coef"), (int, float)):
+            raise ConfigError(
+                f"algo_params.ent_coef_final: needs a fixed ent_coef to fall from, got ent_coef {self.algo_params.get('ent_coef')!r}"
+            )
+        if "joint_critic_arch" in self.algo_params:
+            _layer_sizes("algo_params.joint_critic_arch", self.algo_params["joint_critic_arch"], "expected")
+            if self.per_joint_actor is None:
+                raise ConfigError("algo_params.joint_critic_arch: needs per_joint_actor, got per_joint_actor null")
+        if not isinstance(self.algo_params.get("joint_critic_with_mlp", True), bool):
+            raise ConfigError(
+                f"algo_params.joint_critic_with_mlp: {self.algo_params['joint_critic_with_mlp']!r}, expected true or false"
+            )
         rho = self.algo_params.get("noise_correlation")
         if rho is not None and (isinstance(rho, bool) or not isinstance(rho, (int, float)) or not 0 <= rho < 1):
             raise ConfigError(f"algo_params.noise_correlation: {rho!r}, expected a number in [0, 1)")
-        for key in ("learning_rate", "gamma", "learning_rate_final"):
+        for key in ("learning_rate", "gamma", "learning_rate_final", "ent_coef_final"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive number")
         for key in ("n_steps", "batch_size", "n_epochs", "gradient_steps", "buffer_size", "learning_starts",
-                    "log_std_anneal_steps", "learning_rate_anneal_steps"):
+                    "log_std_anneal_steps", "learning_rate_anneal_steps", "ent_coef_anneal_steps"):
             v = self.algo_params.get(key)
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "learning_starts" else 1)):
                 raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
@@ -480,10 +495,15 @@ def _residual_sac_class() -> Any:
         actor_delay_updates: int = 0
         actor_lr_scale: float = 1.0
         noise_correlation: float = 0.0
+        ent_coef_schedule: tuple[float, float, int] | None = None  # (start, final, env steps)
         _noise: CorrelatedNoise | None = None
 
         def _update_learning_rate(self, optimizers: Any) -> None:
             super()._update_learning_rate(optimizers)
+            if self.ent_coef_schedule is not None:
+                start, final, steps = self.ent_coef_schedule
+                frac = min(1.0, self.num_timesteps / steps)
+                self.ent_coef_tensor.fill_(start + frac * (final - start))
             scale = 0.0 if self._n_updates < self.actor_delay_updates else self.actor_lr_scale
             for group in self.actor.optimizer.param_groups:
                 group["lr"] = group["lr"] * scale
@@ -662,11 +682,18 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     noise_correlation = float(params.pop("noise_correlation", 0.0))
     klass = _residual_sac_class() if config.algo == "sac" else _algo_class(config.algo)
     policy: Any = "MlpPolicy"
+    joint_critic_arch = params.pop("joint_critic_arch", None)
+    joint_critic_with_mlp = params.pop("joint_critic_with_mlp", True)
+    ent_coef_final = params.pop("ent_coef_final", None)
+    ent_coef_anneal_steps = params.pop("ent_coef_anneal_steps", None)
     if config.per_joint_actor is not None:
         from sila_core import joint_policy
 
         policy = joint_policy.PerJointSACPolicy if config.algo == "sac" else joint_policy.PerJointActorCriticPolicy
         policy_kwargs["joint_net_arch"] = list(config.per_joint_actor)
+        if joint_critic_arch is not None:
+            policy_kwargs["joint_critic_arch"] = list(joint_critic_arch)
+            policy_kwargs["joint_critic_with_mlp"] = bool(joint_critic_with_mlp)
     model = klass(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
     # A logger with no outputs: SB3's default creates an empty SB3-<date> folder in /tmp per learn().
     from stable_baselines3.common.logger import Logger
@@ -675,6 +702,8 @@ def _build_model(config: TrainConfig, venv: Any) -> Any:
     if config.algo == "sac":
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
         model.noise_correlation = noise_correlation
+        if ent_coef_final is not None:
+            model.ent_coef_schedule = (float(params["ent_coef"]), float(ent_coef_final), int(ent_coef_anneal_steps))
     elif noise_correlation > 0:
         model.policy.exploration_noise = CorrelatedNoise(noise_correlation, config.seed)
     with torch.no_grad():

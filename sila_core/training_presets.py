@@ -43,6 +43,7 @@ SPECIAL_KEYS: dict[str, frozenset[str]] = {
     "sac": frozenset({
         "log_std_init", "weight_decay", "action_init_gain", "n_critics", "actor_delay_updates", "actor_lr_scale",
         "learning_rate_final", "learning_rate_anneal_steps", "noise_correlation",
+        "joint_critic_arch", "joint_critic_with_mlp", "ent_coef_final", "ent_coef_anneal_steps",
     }),
 }
 
