@@ -35,7 +35,10 @@ SB3_KWARGS: dict[str, frozenset[str]] = {
 # learning_rate_anneal_steps (both: learning_rate -> learning_rate_final, linearly in env steps,
 # then held), n_critics (SAC), actor_delay_updates and actor_lr_scale (SAC: critic burn-in and a
 # slower actor, see training.ResidualSAC), noise_correlation (AR(1) exploration noise,
-# training.CorrelatedNoise; PPO needs the per-joint actor for it).
+# training.CorrelatedNoise; PPO needs the per-joint actor for it), joint_critic_arch and
+# joint_critic_with_mlp (SAC with the per-joint actor: per-joint critics, joint_policy.PerJointCritic),
+# ent_coef_final and ent_coef_anneal_steps (SAC: a fixed ent_coef falls to ent_coef_final,
+# linearly in env steps, then holds).
 SPECIAL_KEYS: dict[str, frozenset[str]] = {
     "ppo": frozenset({"log_std_init", "weight_decay", "action_init_gain", "ortho_init", "log_std_final",
                       "log_std_anneal_steps", "learning_rate_final", "learning_rate_anneal_steps",
