@@ -250,6 +250,16 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         #                                 B 1982.1 / 1984.3 / 1985.0; E 1937.1 / 1959.0 / 1959.0
         #   8-step window, 16 updates per 64 transitions (330 env steps/s)
         #                                 B 1984.4 / 1984.9 at 100k, 302 s / 1985.3; E 1952.0 / 1958.1 / 1958.6
+        # Tried after, seed 0, two runs at a time, by env steps (the host ran ~3x slower that day:
+        # 180 env steps/s for this preset). Score at 80k / 140k / 200k steps:
+        #   preset                                    B 1984.12 / 1984.61 / 1984.90; E 1957.13 / 1958.25 / 1958.41 (180k)
+        #   per-joint critics 64/64, no MLP part      B 1984.03 / - / - (1984.09 at 100k), 1.6x the update cost
+        #   gamma 0.9                                 B 1984.21 at 80k
+        #   ent_coef 0.01 -> 0.001 over 150k steps    B 1985.39 / 1987.37 / 1986.76; E 1956.68 / 1956.14 / 1953.01
+        #   ent_coef 0.01 -> 0.0001 over 150k         B 1985.42 / 1987.19 / 1986.24 (180k)
+        #   ent_coef 0.01 -> 0.004 over 100k, held    E 1956.68 / 1957.45 / 1957.95 (180k)
+        # A smaller coefficient lifts B's velocity term (98.5 -> 101.0) but costs E pose (1089.2 -> 1088.3
+        # at 140k, 1085.3 at 0.001); no single schedule helped both, so the coefficient stays fixed.
         "train_velocity_window": 8,
         "eval_every": 20_000,
         "algo_params": {
