@@ -17,7 +17,9 @@ from sweep_helpers import tiny_pd, write_spec
 from orchestrator.optuna_backend import OptunaStudy
 from orchestrator.results import TRIALS_FILE, TRIALS_SCHEMA, read_table
 
-TIMEOUT_S = 150
+# Hang guards, not timings: on a loaded or slow host (seen: 3x slower, four jobs on 2 cores) a
+# resumed 11-trial sweep, Ray start included, took more than 150 s.
+TIMEOUT_S = 600
 
 
 def _sweep_cmd(spec: Path, out_root: Path) -> list[str]:
@@ -91,7 +93,7 @@ def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
     folder = out / "pd-int"
     proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
     os.kill(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=180)
     assert proc.returncode == 130, err
     assert "interrupted: cancelled" in err and "run the same command again to resume" in err
     kept = _rows(folder)
