@@ -150,6 +150,9 @@ _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
         #                                               then down to 1957.9 at 404 s; F 1977.3 at 348 s, 1976.3 at 506 s
         #   learning rate 1e-3 -> 3e-5                   B 1987.3 at 587 s (half-gap 1987.35); E 1958.5 at 586 s;
         #                                               F 1977.7 at 302 s (stopped)
+        #   learning rate 1e-3 -> 1e-4 with the 8-step window, by env steps (a 3x slow host), 300k / 420k / 500k:
+        #                                               B 1985.7 / 1988.1 / 1988.1 (this preset 1987.4 / 1987.6 / 1987.2);
+        #                                               E 1961.4 / 1961.9 / 1961.8 (this preset 1962.2 / 1962.5 / 1962.5)
         #   log-std -1 -> -3 over 400k steps            B 1984.4 at 267 s, E 1956.6 at 285 s (stopped)
         #   the same on the paper's reward              B 1985.2 at 280 s, E 1956.2 at 250 s (stopped)
         #   AR(1) exploration noise, correlation 0.9     B 1975.9 at 40k steps, 1918.0 at 160k, 1970.5 at 260k
