@@ -165,25 +165,26 @@ class PerJointCritic(ContinuousCritic):
             trunk, latent = _mlp(JOINT_INPUT_SIZE + 1, joint_critic_arch, activation_fn)
             self.joint_trunks.append(nn.Sequential(trunk, nn.Linear(latent, 1)))
         self.register_buffer("joint_one_hot", th.eye(NUM_JOINTS), persistent=False)
+        if not self.with_mlp:
+            # SB3 built the MLP critics; without them they would be dead weights in the optimizer.
+            for idx in range(self.n_critics):
+                delattr(self, f"qf{idx}")
+            self.q_networks = []
 
-    def _joint_q(self, index: int, obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
-        joint_in = th.cat([joint_inputs(obs, self.joint_one_hot), actions[:, :, None]], dim=-1)
-        return self.joint_trunks[index](joint_in).sum(dim=1)
+    def _q(self, index: int, features: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        joint_in = th.cat([joint_inputs(features, self.joint_one_hot), actions[:, :, None]], dim=-1)
+        q = self.joint_trunks[index](joint_in).sum(dim=1)
+        return q + self.q_networks[index](th.cat([features, actions], dim=1)) if self.with_mlp else q
 
     def forward(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, ...]:
         with th.set_grad_enabled(not self.share_features_extractor):
             features = self.extract_features(obs, self.features_extractor)
-        mlp_in = th.cat([features, actions], dim=1)
-        return tuple(
-            self._joint_q(i, features, actions) + (q_net(mlp_in) if self.with_mlp else 0.0)
-            for i, q_net in enumerate(self.q_networks)
-        )
+        return tuple(self._q(i, features, actions) for i in range(self.n_critics))
 
     def q1_forward(self, obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         with th.no_grad():
             features = self.extract_features(obs, self.features_extractor)
-        q = self._joint_q(0, features, actions)
-        return q + self.q_networks[0](th.cat([features, actions], dim=1)) if self.with_mlp else q
+        return self._q(0, features, actions)
 
 
 class PerJointSACPolicy(SACPolicy):
