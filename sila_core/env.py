@@ -10,7 +10,8 @@ Action in [-1, 1]^15:
     absolute  PD target = action + 1, i.e. [0, 2] rad (the paper's formulation)
     residual  PD target = reference pose at the next control time + residual_scale * action,
               kept in [0, 2] by clipping or by symmetric bounds (EnvConfig.residual_bounds);
-              action 0 is exactly the retargeting baseline.
+              action 0 is exactly the retargeting baseline. With EnvConfig.feedback_gain g > 0
+              the residual is around clip(reference + g * (reference - joint angle)) instead.
 Reward: `sila_core.reward`; every term's value and error is in `info` at every step.
 """
 
@@ -56,6 +57,13 @@ class EnvConfig:
     #              reference to the nearer limit): action noise stays zero-mean in the target
     #              (clipping rectifies it wherever the reference sits at a limit).
     residual_bounds: str = "clip"
+    # Residual mode: the action's zero point becomes clip(reference + feedback_gain * (reference -
+    # joint angle), 0, 2), a proportional correction of the PD lag: with the PD's own kp it makes
+    # the stiffness toward the reference kp * (1 + g), kd unchanged. 0 keeps retargeting as the
+    # zero point. Why a fixed term and not a learned one: PPO given a zero-initialised linear
+    # skip of the pose error left its weight near 0 (training_presets), while g = 4 alone
+    # scores above the half-gap on all six authors' letters.
+    feedback_gain: float = 0.0
     episode_steps: int = 2000  # the paper's evaluation horizon
     random_start: bool = True  # reference-state initialisation at a random phase
     # End the episode when the pose error eps_p exceeds this (None: never).
@@ -70,6 +78,11 @@ class EnvConfig:
             raise ConfigError(f"env.episode_steps: {self.episode_steps!r}, expected an integer >= 1")
         if not (isinstance(self.residual_scale, (int, float)) and 0 < self.residual_scale <= 2):
             raise ConfigError(f"env.residual_scale: {self.residual_scale!r}, expected a number in (0, 2]")
+        g = self.feedback_gain
+        if isinstance(g, bool) or not (isinstance(g, (int, float)) and np.isfinite(g) and g >= 0):
+            raise ConfigError(f"env.feedback_gain: {g!r}, expected a finite number >= 0")
+        if g and self.action_mode != "residual":
+            raise ConfigError(f"env.feedback_gain: {g!r} applies to residual actions, expected 0 with action_mode 'absolute'")
         t = self.termination_pose_error
         if t is not None and not (isinstance(t, (int, float)) and t > 0):
             raise ConfigError(f"env.termination_pose_error: {t!r}, expected a positive number or null")
@@ -135,6 +148,10 @@ class ImitationEnv(gym.Env):
         if self.config.action_mode == "absolute":
             return a + 1.0
         ref = self.reference_target()
+        if self.config.feedback_gain:
+            assert self._state is not None, "action_to_targets before reset()"
+            ref = ref + self.config.feedback_gain * (ref - self._state.angles)
+            ref = np.minimum(np.maximum(ref, JOINT_LOWER), JOINT_UPPER)
         if self.config.residual_bounds == "symmetric":
             width = np.minimum(self.config.residual_scale, np.minimum(ref - JOINT_LOWER, JOINT_UPPER - ref))
             return ref + np.maximum(width, 0.0) * a
