@@ -56,7 +56,8 @@ def _arrow_table(rows: list[dict]) -> pa.Table:
 
 
 def first_reaching(curve: list[CurvePoint], level: float) -> CurvePoint | None:
-    # Step 0 is the untrained policy, which in residual mode is retargeting up to rounding.
+    # Step 0 is the untrained policy: it never counts as reaching a level (the "untrained" column
+    # gives its score), so the steps and seconds are those of learning.
     return next((c for c in curve if c.steps > 0 and c.reward > level), None)
 
 
@@ -105,6 +106,9 @@ def summarise(letter: str, algo: str, seed: int, curve: list[CurvePoint], retarg
     train_s = last.wall_seconds - last.eval_seconds
     row = {
         "letter": letter, "algo": algo, "seed": seed, "retargeting": retarget,
+        # The untrained policy (step 0): in residual mode the action's zero point, retargeting or,
+        # with env.feedback_gain, the proportional correction; "final" minus it is what learning added.
+        "untrained": curve[0].reward if curve[0].steps == 0 else None,
         "final": final.reward, "final_steps": final.steps, "final_seconds": final.wall_seconds,
         "at_2min": score_at(curve, EARLY_SECONDS), "best": max(c.reward for c in within),
         "beat_steps": beat.steps if beat else None, "beat_seconds": beat.wall_seconds if beat else None,
@@ -142,6 +146,8 @@ def table_rows(runs: list[dict], algos: list[str], lookahead: dict[str, float] |
             row[f"{algo}_median"] = statistics.median(finals)
             row[f"{algo}_min"], row[f"{algo}_max"] = min(finals), max(finals)
             row[f"{algo}_2min_median"] = statistics.median(early)
+            untrained = [r.get("untrained") for r in rs]
+            row[f"{algo}_untrained_median"] = None if None in untrained else statistics.median(untrained)
             # best_model.zip: the best evaluation within the budget (train() keeps that checkpoint).
             row[f"{algo}_best_median"] = statistics.median([r["best"] for r in rs])
             for key in ("beat_steps", "beat_seconds", "half_steps", "half_seconds"):
@@ -160,16 +166,17 @@ def print_table(rows: list[dict], algos: list[str], minutes: float) -> str:
     head = ["letter", "retargeting", "1-step lookahead"]
     for a in algos:
         A = a.upper()
-        head += [f"{A} @{minutes:g}min median (min-max)", f"{A} best ckpt", f"{A} @2min", f"{A} >retarget steps / s",
+        head += [f"{A} untrained", f"{A} @{minutes:g}min median (min-max)", f"{A} best ckpt", f"{A} @2min", f"{A} >retarget steps / s",
                  f"{A} half-gap steps / s", f"{A} steps/s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["letter"], f"{r['retargeting']:.1f}", _fmt(r.get("lookahead"), ".1f")]
         for a in algos:
             if f"{a}_median" not in r:
-                cells += ["-"] * 6
+                cells += ["-"] * 7
                 continue
             cells += [
+                _fmt(r.get(f"{a}_untrained_median"), ".1f"),
                 f"{r[f'{a}_median']:.1f} ({r[f'{a}_min']:.1f}-{r[f'{a}_max']:.1f})",
                 _fmt(r.get(f"{a}_best_median"), ".1f"),
                 _fmt(r[f"{a}_2min_median"], ".1f"),

@@ -61,6 +61,7 @@ def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeyp
     table = pq.read_table(tmp_path / "learning_table.parquet").to_pylist()
     assert [r["letter"] for r in table] == ["A", "B"] and table[1]["sac_median"] == 1960.0
     assert table[0]["lookahead"] == 1970.0 and table[1]["lookahead"] is None
+    assert table[1]["sac_untrained_median"] == 1900.0  # the step-0 evaluation, apart from what learning added
 
 
 def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_path, monkeypatch) -> None:
