@@ -61,8 +61,17 @@ _PAPER_ENV = EnvConfig(action_mode="absolute", episode_steps=2000, random_start=
 # 33%), where clipped targets turn exploration noise into a one-sided push that the policy
 # learns to cancel, and the cancelling bias leaks into the deterministic policy (PPO on B:
 # 1974 -> 1958 at 25k steps with clipping, 1969 with symmetric bounds).
+#
+# The residual's zero point is a proportional correction of the PD lag, not the bare reference
+# (feedback_gain 4: action 0 is clip(ref + 4 (ref - q))). Neither algorithm learned that feedback
+# from a zero start (PPO left a zero-initialised linear skip of the pose error near 0, see below),
+# yet alone it scores A 1967.5, B 1991.0, C 1968.3, D 1967.1, E 1966.2, F 1984.8 (retargeting
+# 1906.9, 1974.7, 1920.5, 1910.2, 1918.7, 1956.5); g = 3 and 5 are within 1.5 of g = 4 on every
+# letter, g = 8 is 9-23 lower. Learning then adds to it (seed 0, by env steps on a host running
+# 2.5x slow, two runs at a time): PPO B 1990.9 -> 1991.6 and E 1966.2 -> 1967.8 at 300k steps,
+# where the same preset around the bare reference had 1987.4 and 1962.2.
 _FAST_ENV = EnvConfig(action_mode="residual", residual_scale=0.3, episode_steps=500, random_start=True,
-                      residual_bounds="symmetric")
+                      residual_bounds="symmetric", feedback_gain=4.0)
 
 _PRESETS: dict[tuple[str, str], dict[str, Any]] = {
     ("ppo", "paper"): {

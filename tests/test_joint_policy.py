@@ -68,12 +68,20 @@ def test_per_joint_policy_saves_loads_and_scores_identically(motion, algo: str, 
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
 
 
-def test_untrained_per_joint_policy_is_retargeting_up_to_rounding(motion) -> None:
-    from sila_core.evaluation import evaluate_retargeting
+def test_untrained_per_joint_policy_is_the_zero_action_up_to_rounding(motion) -> None:
+    """Residual mode: the untrained policy acts ~0, i.e. it is the residual's zero point (the
+    fast preset's proportional correction of the PD lag, or retargeting with feedback_gain 0)."""
+    from sila_core.evaluation import evaluate
 
-    result = train(per_joint("ppo", total_steps=0), motion)
-    retarget = evaluate_retargeting(motion, 200, per_joint("ppo").env).total
-    assert result.curve[0].reward == pytest.approx(retarget, abs=1.0)
+    class ZeroAction:
+        def targets(self, env, obs):
+            return env.action_to_targets(np.zeros(15))
+
+    for feedback_gain in (4.0, 0.0):
+        cfg = per_joint("ppo", total_steps=0, env={"feedback_gain": feedback_gain})
+        result = train(cfg, motion)
+        zero = evaluate(ZeroAction(), motion, 200, cfg.env).total
+        assert result.curve[0].reward == pytest.approx(zero, abs=1.0)
 
 
 @pytest.mark.parametrize(

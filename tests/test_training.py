@@ -53,11 +53,11 @@ def tiny(algo: str = "ppo", **over) -> TrainConfig:
 def test_presets_resolve_and_paper_is_the_authors_formulation() -> None:
     paper = TrainConfig.from_preset("ppo", "paper")
     assert paper.env.action_mode == "absolute" and paper.env.random_start and paper.env.termination_pose_error is None
-    assert paper.hidden_sizes == (1024, 512) and paper.env.episode_steps == 2000
+    assert paper.hidden_sizes == (1024, 512) and paper.env.episode_steps == 2000 and paper.env.feedback_gain == 0
     p = paper.algo_params
     assert (p["learning_rate"], p["gamma"], p["n_steps"], p["batch_size"], p["n_epochs"]) == (3e-6, 0.95, 4096, 256, 3)
     fast = TrainConfig.from_preset("ppo")
-    assert fast.preset == "fast" and fast.env.action_mode == "residual"
+    assert fast.preset == "fast" and fast.env.action_mode == "residual" and fast.env.feedback_gain == 4.0
     sac = TrainConfig.from_preset("sac")
     assert sac.algo == "sac" and sac.algo_params["train_freq"] >= 1
 
@@ -198,7 +198,7 @@ def test_a_short_training_beats_the_zero_action_policy() -> None:
     motion = ReferenceMotion("hold", np.full((2, 15), 1.25), 0.5)
     cfg = TrainConfig.from_preset(
         "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32),
-        env={"action_mode": "absolute", "episode_steps": 200}, policy_features="none", per_joint_actor=None,
+        env={"action_mode": "absolute", "feedback_gain": 0.0, "episode_steps": 200}, policy_features="none", per_joint_actor=None,
         pool_joint_scales=False, train_reward=None, train_velocity_window=1,
         algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},
     )
