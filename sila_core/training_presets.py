@@ -54,8 +54,9 @@ SPECIAL_KEYS: dict[str, frozenset[str]] = {
 # (action + 1 rad), random start phase, 2000-step episodes, no early termination.
 _PAPER_ENV = EnvConfig(action_mode="absolute", episode_steps=2000, random_start=True, termination_pose_error=None)
 
-# fast: residual actions around the reference (action 0 == retargeting, so learning starts at
-# the baseline instead of at ~800), reference-state initialisation at a random phase, and short
+# fast: residual actions around the reference (around the bare reference, action 0 is
+# retargeting, so learning starts at the baseline instead of at ~800; the zero point below
+# starts it higher still), reference-state initialisation at a random phase, and short
 # 500-step training episodes (more distinct start phases per env step). Symmetric residual
 # bounds: the authors' letters hold joints at the 0 rad limit 12-36% of the time (B 36%, E
 # 33%), where clipped targets turn exploration noise into a one-sided push that the policy
