@@ -70,7 +70,9 @@ _PAPER_ENV = EnvConfig(action_mode="absolute", episode_steps=2000, random_start=
 # 1906.9, 1974.7, 1920.5, 1910.2, 1918.7, 1956.5); g = 3 and 5 are within 1.5 of g = 4 on every
 # letter, g = 8 is 9-23 lower. Learning then adds to it (seed 0, by env steps on a host running
 # 2.5x slow, two runs at a time): PPO B 1990.9 -> 1991.6 and E 1966.2 -> 1967.8 at 300k steps,
-# where the same preset around the bare reference had 1987.4 and 1962.2.
+# where the same preset around the bare reference had 1987.4 and 1962.2. SAC keeps about its
+# zero point (5-minute benchmark, README) after a dip at ~20k steps that a lower ent_coef deepens
+# (0.003: A 1953.4 and E 1958.9 at 20k, against 1960.8 and 1962.3 at the preset's 0.01).
 _FAST_ENV = EnvConfig(action_mode="residual", residual_scale=0.3, episode_steps=500, random_start=True,
                       residual_bounds="symmetric", feedback_gain=4.0)
 
