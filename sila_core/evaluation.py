@@ -25,6 +25,16 @@ class RetargetingController:
         return env.reference_target()
 
 
+class ZeroActionController:
+    """The untrained residual policy: action 0 every step, so the PD target is the residual's zero
+    point (retargeting, or with EnvConfig.feedback_gain the proportional correction)."""
+
+    name = "zero-action"
+
+    def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
+        return env.action_to_targets(np.zeros(env.action_space.shape, np.float32))
+
+
 class LookaheadController:
     """A reference point, not a learned policy: the PD target that puts each joint on the
     reference pose one control step ahead, found on the simulator itself.

@@ -7,19 +7,10 @@ import pytest
 
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.errors import ConfigError
-from sila_core.evaluation import evaluate, evaluate_retargeting
+from sila_core.evaluation import ZeroActionController, evaluate, evaluate_retargeting
 from sila_core.motion import random_motion
 
 MOTION = random_motion(0, duration_s=2.0)
-
-
-class ZeroAction:
-    """The residual policy that always outputs 0: its targets are the zero point itself."""
-
-    name = "zero-action"
-
-    def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
-        return env.action_to_targets(np.zeros(15, np.float32))
 
 
 @pytest.mark.parametrize("bounds", ["clip", "symmetric"])
@@ -55,7 +46,7 @@ def test_the_correction_removes_pd_lag() -> None:
     (training_presets); on this random motion, measured: retargeting 288.1, g = 4 299.4 over 300 steps.
     """
     retargeting = evaluate_retargeting(MOTION, steps=300).total
-    corrected = evaluate(ZeroAction(), MOTION, steps=300, env_config=EnvConfig(feedback_gain=4.0)).total
+    corrected = evaluate(ZeroActionController(), MOTION, steps=300, env_config=EnvConfig(feedback_gain=4.0)).total
     assert corrected > retargeting + 5.0, (corrected, retargeting)
 
 

@@ -71,16 +71,12 @@ def test_per_joint_policy_saves_loads_and_scores_identically(motion, algo: str, 
 def test_untrained_per_joint_policy_is_the_zero_action_up_to_rounding(motion) -> None:
     """Residual mode: the untrained policy acts ~0, i.e. it is the residual's zero point (the
     fast preset's proportional correction of the PD lag, or retargeting with feedback_gain 0)."""
-    from sila_core.evaluation import evaluate
-
-    class ZeroAction:
-        def targets(self, env, obs):
-            return env.action_to_targets(np.zeros(15))
+    from sila_core.evaluation import ZeroActionController, evaluate
 
     for feedback_gain in (4.0, 0.0):
         cfg = per_joint("ppo", total_steps=0, env={"feedback_gain": feedback_gain})
         result = train(cfg, motion)
-        zero = evaluate(ZeroAction(), motion, 200, cfg.env).total
+        zero = evaluate(ZeroActionController(), motion, 200, cfg.env).total
         assert result.curve[0].reward == pytest.approx(zero, abs=1.0)
 
 

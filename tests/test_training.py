@@ -17,7 +17,7 @@ import pytest
 
 from orchestrator.cli import main
 from sila_core.errors import ConfigError, PolicyError
-from sila_core.evaluation import evaluate
+from sila_core.evaluation import ZeroActionController, evaluate
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
 from sila_core.policy_features import observation_size
 from sila_core.training import (
@@ -203,11 +203,7 @@ def test_a_short_training_beats_the_zero_action_policy() -> None:
         algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},
     )
 
-    class Zero:
-        def targets(self, env, obs):
-            return env.action_to_targets(np.zeros(15))
-
-    zero = evaluate(Zero(), motion, cfg.eval_steps, cfg.env).total
+    zero = evaluate(ZeroActionController(), motion, cfg.eval_steps, cfg.env).total
     result = train(cfg, motion)
     assert abs(result.curve[0].reward - zero) < 2.0  # the untrained policy acts ~0
     assert result.final_reward > zero + 20.0, (zero, [c.reward for c in result.curve])
