@@ -5,13 +5,14 @@ Prints steps/s of:
   control   bare + setting the 15 PD targets + reading the joint states (what any controller does)
   env       ImitationEnv.step (PD targets, physics, state, reference, reward, observation, info)
   train     the same with step_info=False, as the training envs run it (no info dict)
-and the ratios to bare, with each loop's per-step overhead in microseconds beside the bare step
+for the hand with self-collision on (the default) and off, and the ratios to bare, with each loop's per-step overhead in microseconds beside the bare step
 time. The physics cost depends on the trajectory (joint limits add constraint rows), so the
 env loops also time their own stepSimulation calls: "in-loop" overhead = step time - physics
 time of the same steps, which holds on any host. Rounds alternate between the loops and the
-best round of each counts, so a noisy neighbour on the machine affects all of them alike.
+best round of each counts, so a noisy neighbour on the machine affects all of them alike. Last,
+the cost of self-collision: each loop's steps/s with it on over the same with it off.
 
-    python benchmarks/env_throughput.py [--steps 3000] [--rounds 5] [--substeps 1 8]
+    python benchmarks/env_throughput.py [--steps 3000] [--rounds 5] [--substeps 1 8] [--self-collision on off]
 """
 
 from __future__ import annotations
@@ -89,12 +90,14 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--substeps", type=int, nargs="+", default=[1, 8])
+    ap.add_argument("--self-collision", nargs="+", choices=("on", "off"), default=["on", "off"])
     args = ap.parse_args()
     motion = random_motion(0)
-    print(f"{'substeps':>8} {'Hz':>5} {'loop':>8} {'steps/s':>8} {'/bare':>6} {'us/step':>8} {'overhead us':>12} "
+    rates: dict[tuple[int, str], dict[str, float]] = {}
+    print(f"{'contact':>7} {'substeps':>8} {'Hz':>5} {'loop':>8} {'steps/s':>8} {'/bare':>6} {'us/step':>8} {'overhead us':>12} "
           f"{'in-loop physics us':>19} {'in-loop overhead us':>20}")
-    for substeps in args.substeps:
-        config = EnvConfig(sim=SimConfig(substeps=substeps))
+    for substeps, contact in ((s, c) for s in args.substeps for c in args.self_collision):
+        config = EnvConfig(sim=SimConfig(substeps=substeps, self_collision=contact == "on"))
         env, train_env = ImitationEnv(motion, config), ImitationEnv(motion, config, step_info=False)
         timed = TimedPyBullet()
         best = {"bare": 0.0, "control": 0.0, "env": 0.0, "train": 0.0}
@@ -118,8 +121,14 @@ def main() -> None:
         for name, rate in best.items():
             o, ph = in_loop.get(name, (None, None))
             tail = f"{ph:>19.1f} {o:>20.1f}" if o is not None else f"{'':>19} {'':>20}"
-            print(f"{substeps:>8} {hz:>5.0f} {name:>8} {rate:>8.0f} {rate / best['bare']:>6.2f} {1e6 / rate:>8.1f} "
+            print(f"{contact:>7} {substeps:>8} {hz:>5.0f} {name:>8} {rate:>8.0f} {rate / best['bare']:>6.2f} {1e6 / rate:>8.1f} "
                   f"{1e6 / rate - bare_us:>12.1f} {tail}")
+        rates[substeps, contact] = best
+    for substeps in args.substeps:
+        if (substeps, "on") in rates and (substeps, "off") in rates:
+            on, off = rates[substeps, "on"], rates[substeps, "off"]
+            ratios = ", ".join(f"{k} {on[k] / off[k]:.3f} ({1e6 / on[k] - 1e6 / off[k]:+.1f} us)" for k in on)
+            print(f"self-collision cost, substeps {substeps}: steps/s on/off: {ratios}")
 
 
 if __name__ == "__main__":

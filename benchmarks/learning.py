@@ -13,6 +13,7 @@ counts it as never); training steps/s. Wall seconds include the periodic evaluat
     python benchmarks/learning.py --letters A --seeds 0 --minutes 5 --algos ppo
     python benchmarks/learning.py --jobs 2              # two runs at a time, one core each
     python benchmarks/learning.py --jobs 2 --resume     # go on with the runs an earlier sitting left
+    python benchmarks/learning.py --self-collision off  # the fingers free to pass through each other
 
 Each run trains in one process with one torch thread (the fast presets step their envs in
 process), so on a 2-core machine --jobs 2 halves the benchmark's time without sharing a core.
@@ -37,10 +38,12 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from sila_core.env import EnvConfig
 from sila_core.errors import SiLaError
 from sila_core.evaluation import evaluate_lookahead, evaluate_retargeting
 from sila_core.learning import ALGOS, CurvePoint, TrainConfig, train
 from sila_core.motion import load_motion
+from sila_core.sim import SimConfig
 from sila_core.util.io import git_commit
 
 REPO = Path(__file__).resolve().parents[1]
@@ -68,10 +71,16 @@ def score_at(curve: list[CurvePoint], seconds: float) -> float:
 
 
 def run_config(algo: str, seed: int, args: argparse.Namespace) -> TrainConfig:
-    overrides = {"n_envs": args.n_envs} if args.n_envs else {}
+    overrides: dict = {"n_envs": args.n_envs} if args.n_envs else {}
     return TrainConfig.from_preset(
-        algo, args.preset, seed=seed, total_steps=args.max_steps, eval_every=args.eval_every, **overrides
+        algo, args.preset, seed=seed, total_steps=args.max_steps, eval_every=args.eval_every,
+        env={"sim": {"self_collision": args.self_collision == "on"}}, **overrides
     )
+
+
+def controller_env(args: argparse.Namespace) -> EnvConfig:
+    """The env the retargeting and lookahead columns are scored in: the paper's, with the run's contact."""
+    return EnvConfig(sim=SimConfig(self_collision=args.self_collision == "on"))
 
 
 def config_sha(config: TrainConfig) -> str:
@@ -81,7 +90,8 @@ def config_sha(config: TrainConfig) -> str:
 
 def run_folder(args: argparse.Namespace, letter: str, algo: str, seed: int) -> Path:
     """Where a run's model, config.json and curve go (train's output folder)."""
-    return args.out / "learning_runs" / f"{letter}-{algo}-{args.preset}-s{seed}"
+    contact = "" if args.self_collision == "on" else "-no-contact"
+    return args.out / "learning_runs" / f"{letter}-{algo}-{args.preset}{contact}-s{seed}"
 
 
 def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace) -> tuple[dict, list[dict]]:
@@ -201,6 +211,8 @@ def main() -> None:
     ap.add_argument("--preset", default="fast", choices=["fast", "paper"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time, each in its own process (default 1)")
     ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
+    ap.add_argument("--self-collision", choices=("on", "off"), default="on",
+                    help="the hand's self-collision in training and scoring (default on)")
     ap.add_argument("--motion-dir", type=Path, default=DEFAULT_MOTIONS)
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks")
     ap.add_argument("--resume", action="store_true",
@@ -219,7 +231,8 @@ def main() -> None:
     runs: list[dict] = []
     curves: list[dict] = []
     t0 = time.perf_counter()
-    retargets = {L: evaluate_retargeting(load_motion(args.motion_dir / f"{L}.txt")).total for L in args.letters}
+    retargets = {L: evaluate_retargeting(load_motion(args.motion_dir / f"{L}.txt"), env_config=controller_env(args)).total
+                 for L in args.letters}
     all_jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
     if args.resume:
         runs, curves = stored_runs(args, all_jobs)
@@ -242,19 +255,19 @@ def main() -> None:
     runs.sort(key=run_order)
     algos = algos_present(runs, ALGOS)  # carried runs may hold algorithms outside --algos
     # After the runs, so that it never competes with them for a core (~10 s a letter).
-    rows = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs]))
+    rows = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs], controller_env(args)))
     pq.write_table(_arrow_table(rows), args.out / "learning_table.parquet")
-    print(f"\n{args.preset} preset, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
+    print(f"\n{args.preset} preset, self-collision {args.self_collision}, {len(args.seeds)} seed(s) {args.seeds}, {args.minutes:g} min per run, "
           f"{args.jobs} run(s) at a time; total {time.perf_counter() - t0:.0f} s\n")
     print_table(rows, algos, args.minutes)
 
 
-def lookahead_scores(motion_dir: Path, letters: list[str]) -> dict[str, float]:
+def lookahead_scores(motion_dir: Path, letters: list[str], env_config: EnvConfig | None = None) -> dict[str, float]:
     """The one-step lookahead controller's score per letter (sila_core.evaluation.LookaheadController):
     a reference for how much of retargeting's gap a reactive correction with a perfect one-step
     model removes. Letters whose motion file is missing are left out."""
     paths = {L: motion_dir / f"{L}.txt" for L in dict.fromkeys(letters)}
-    return {L: evaluate_lookahead(load_motion(p)).total for L, p in paths.items() if p.is_file()}
+    return {L: evaluate_lookahead(load_motion(p), env_config=env_config).total for L, p in paths.items() if p.is_file()}
 
 
 def algos_present(runs: list[dict], algos: list[str] | tuple[str, ...]) -> list[str]:
@@ -321,7 +334,7 @@ def retabulate(args: argparse.Namespace) -> None:
         row.update({k: r[k] for k in ("minutes", "config_sha", "git_commit") if k in r})
         runs.append(row)
     algos = algos_present(runs, args.algos)
-    table = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs]))
+    table = table_rows(runs, algos, lookahead_scores(args.motion_dir, [r["letter"] for r in runs], controller_env(args)))
     pq.write_table(_arrow_table(runs), args.out / "learning_runs.parquet")
     pq.write_table(_arrow_table(table), args.out / "learning_table.parquet")
     print_table(table, algos, args.minutes)  # pass the --minutes the runs had

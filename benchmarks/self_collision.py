@@ -2,11 +2,11 @@
 
     python benchmarks/self_collision.py [--csv OUT.csv]
 
-Loads the URDF with PyBullet's self-collision (parent-child pairs excluded), sets each shape of
-`sila_core.motion.alphabet` with resetJointState, runs collision detection and reports the
-contacts with negative distance (penetration): their number, the deepest, and the link pair of
-the deepest. SiLa's simulation runs without self-collision; this measures what turning it on
-would meet.
+For the open hand and each distinct shape of `sila_core.motion.alphabet`: on the collision
+shapes (`sila_core.model.contact.ContactModel`, PyBullet's distances, parent-child pairs
+excluded) the number of overlapping link pairs, the deepest overlap and its pair; then in the
+simulation (self-collision on), the deepest contact while the PD holds the shape for 1 s from
+the shape itself, and, from the open hand, while it closes into the shape and holds it.
 """
 
 from __future__ import annotations
@@ -15,47 +15,44 @@ import argparse
 import csv
 from pathlib import Path
 
-import pybullet as p
+import numpy as np
 
-from sila_core.model.hand import JOINT_NAMES, URDF_PATH
+from sila_core.model.contact import ContactModel
 from sila_core.motion.alphabet import ALPHABET
+from sila_core.sim import HandSim
 
 
-def penetrations(client: int, body: int, joints: dict[str, int], links: dict[int, str], angles) -> list[tuple]:
-    for name, value in zip(JOINT_NAMES, angles, strict=True):
-        p.resetJointState(body, joints[name], float(value), physicsClientId=client)
-    p.performCollisionDetection(physicsClientId=client)
-    out = []
-    for c in p.getContactPoints(body, body, physicsClientId=client):
-        if c[8] < 0:
-            out.append((-1000.0 * c[8], links.get(c[3], "palm"), links.get(c[4], "palm")))
-    return sorted(out, reverse=True)
+def held_penetration(angles: np.ndarray, start: np.ndarray, steps: int = 240) -> float:
+    with HandSim() as sim:
+        sim.reset(start)
+        deepest = 0.0
+        for _ in range(steps):
+            sim.step(angles)
+            deepest = max(deepest, sim.penetration())
+    return deepest
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--csv", type=Path, default=None)
     args = ap.parse_args()
-    client = p.connect(p.DIRECT)
-    flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
-    body = p.loadURDF(str(URDF_PATH), useFixedBase=True, flags=flags, physicsClientId=client)
-    joints, links = {}, {}
-    for j in range(p.getNumJoints(body, physicsClientId=client)):
-        info = p.getJointInfo(body, j, physicsClientId=client)
-        joints[info[1].decode()] = j
-        links[j] = info[12].decode()
     rows = []
-    shapes = {"open hand": [0.0] * 15, **{n: s.angles for n, s in ALPHABET.items() if not s.twin_of}}
-    for name, angles in shapes.items():
-        hits = penetrations(client, body, joints, links, angles)
-        deepest = hits[0] if hits else (0.0, "", "")
-        rows.append({"shape": name, "penetrating_contacts": len(hits), "deepest_mm": round(deepest[0], 2),
-                     "deepest_pair": f"{deepest[1]}-{deepest[2]}" if hits else ""})
-    p.disconnect(client)
-    print("| shape | penetrating contacts | deepest (mm) | deepest pair |")
-    print("|---|---|---|---|")
+    shapes = {"open hand": np.zeros(15), **{n: s.angles for n, s in ALPHABET.items() if not s.twin_of}}
+    with ContactModel() as model:
+        for name, angles in shapes.items():
+            hits = model.overlaps(angles)
+            deepest = hits[0] if hits else (0.0, "", "")
+            rows.append({
+                "shape": name, "overlapping_pairs": len(hits), "deepest_mm": round(1e3 * deepest[0], 2),
+                "deepest_pair": f"{deepest[1]}-{deepest[2]}" if hits else "",
+                "held_mm": round(1e3 * held_penetration(angles, angles), 2),
+                "closing_mm": round(1e3 * held_penetration(angles, np.zeros(15), 480), 2),
+            })
+    print("| shape | overlapping pairs | deepest (mm) | deepest pair | held in sim (mm) | closed from open (mm) |")
+    print("|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['shape']} | {r['penetrating_contacts']} | {r['deepest_mm']:.2f} | {r['deepest_pair']} |")
+        print(f"| {r['shape']} | {r['overlapping_pairs']} | {r['deepest_mm']:.2f} | {r['deepest_pair']} | "
+              f"{r['held_mm']:.2f} | {r['closing_mm']:.2f} |")
     if args.csv is not None:
         with args.csv.open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))

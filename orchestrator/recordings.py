@@ -10,6 +10,8 @@ step, a sequence) and `sim_time` (simulated seconds, a duration):
     reward/errors/<term>     each term's error eps
     reward/total             the step's reward (weighted sum of the terms, at most 1)
     reward/cumulative        the running score (a 2000-step episode scores at most 2000)
+    contact/penetration      mm, the deepest overlap of two of the hand's own links (0 with
+                             self-collision off, or where nothing touches)
     reference_hand/..., simulated_hand/...   the project's URDF, twice, animated by joint transforms
     reference_hand/fingertips, simulated_hand/fingertips (+ .../fingertip_trail)   3D points
     metadata                 static text (Markdown + JSON); also the recording property `sila`
@@ -363,6 +365,7 @@ def _evaluation_blueprint(terms: Iterable[str], spelling: bool = False) -> rrb.B
         rrb.TimeSeriesView(name="Reward per step", origin="/reward/total"),
         rrb.TimeSeriesView(name="Cumulative reward", origin="/reward/cumulative"),
         rrb.TimeSeriesView(name="Term errors", origin="/reward/errors"),
+        rrb.TimeSeriesView(name="Self-contact: deepest overlap (mm)", origin="/contact"),
         rrb.TextDocumentView(name="Metadata", origin="/metadata"),
         *([rrb.TextLogView(name="Spelling: signed and read", origin=SPELLING_ENTITY)] if spelling else []),
     )
@@ -495,6 +498,8 @@ def _log_rewards(rec: rr.RecordingStream, result: EvaluationResult, indexes: lis
     _series(rec, "reward/total", indexes, t.reward)
     _style(rec, "reward/cumulative", "cumulative reward", (50, 50, 50))
     _series(rec, "reward/cumulative", indexes, np.cumsum(t.reward))
+    _style(rec, "contact/penetration", "deepest overlap (mm)", (200, 40, 40))
+    _series(rec, "contact/penetration", indexes, 1e3 * t.penetration)
 
 
 # ---- video-extraction recordings ----------------------------------------------------------

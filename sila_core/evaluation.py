@@ -31,6 +31,7 @@ class EpisodeTrace:
     ref_tips: np.ndarray  # (T, 5, 3)
     sim_tips: np.ndarray  # (T, 5, 3)
     reward: np.ndarray  # (T,)
+    penetration: np.ndarray  # (T,) deepest overlap of two of the hand's links (m); 0 without self-collision
     term_values: dict[str, np.ndarray]  # each (T,)
     term_errors: dict[str, np.ndarray]
 
@@ -67,7 +68,7 @@ def evaluate(
     try:
         obs, _ = env.reset(seed=0, options={"start_time": 0.0})
         weights = config.reward.weights
-        rows: dict[str, list] = {k: [] for k in ("time", "phase", "ra", "sa", "rv", "sv", "tg", "rt", "st", "r")}
+        rows: dict[str, list] = {k: [] for k in ("time", "phase", "ra", "sa", "rv", "sv", "tg", "rt", "st", "r", "pen")}
         values = {k: [] for k in TERMS}
         errors = {k: [] for k in TERMS}
         for _ in range(steps):
@@ -86,6 +87,7 @@ def evaluate(
             rows["rt"].append(ref.tips.copy())
             rows["st"].append(state.fingertips)
             rows["r"].append(reward)
+            rows["pen"].append(env.sim.penetration())
             for k in TERMS:
                 values[k].append(info[f"reward_{k}"])
                 errors[k].append(info[f"error_{k}"])
@@ -106,6 +108,7 @@ def evaluate(
         ref_tips=np.asarray(rows["rt"]),
         sim_tips=np.asarray(rows["st"]),
         reward=np.asarray(rows["r"]),
+        penetration=np.asarray(rows["pen"]),
         term_values=term_values,
         term_errors={k: np.asarray(v) for k, v in errors.items()},
     )

@@ -32,6 +32,9 @@ class SimConfig:
     time_step: float = 1.0 / 240.0
     substeps: int = 1  # physics steps per control step: control rate = 1 / (time_step * substeps)
     gravity: float = -9.81
+    # Fingers, thumb and palm collide with each other (parent-child pairs excluded): a pose the
+    # hand cannot take on hardware cannot be taken here either.
+    self_collision: bool = True
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "max_force", "time_step"):
@@ -40,6 +43,8 @@ class SimConfig:
                 raise ConfigError(f"sim.{name}: {v!r} is not a finite number >= 0")
         if self.time_step <= 0:
             raise ConfigError(f"sim.time_step: {self.time_step!r}, expected > 0 seconds")
+        if not isinstance(self.self_collision, bool):
+            raise ConfigError(f"sim.self_collision: {self.self_collision!r}, expected true or false")
         if not isinstance(self.substeps, int) or self.substeps < 1:
             raise ConfigError(f"sim.substeps: {self.substeps!r}, expected an integer >= 1")
 
@@ -76,7 +81,8 @@ class HandSim:
         c = self._client
         p.setTimeStep(self.config.time_step, physicsClientId=c)
         p.setGravity(0, 0, self.config.gravity, physicsClientId=c)
-        self.body = p.loadURDF(str(URDF_PATH), useFixedBase=True, physicsClientId=c)
+        flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT if self.config.self_collision else 0
+        self.body = p.loadURDF(str(URDF_PATH), useFixedBase=True, flags=flags, physicsClientId=c)
         by_name = {}
         link_by_name = {}
         for i in range(p.getNumJoints(self.body, physicsClientId=c)):
@@ -140,6 +146,13 @@ class HandSim:
         pos = np.array([s[4] for s in links])
         quat = np.array([s[5] for s in links])
         return HandState(q, qd, pos, quat)
+
+    def penetration(self) -> float:
+        """The deepest overlap (m, >= 0) between two of the hand's own links after the last step.
+
+        Reads the contacts the last physics step found; 0 without self-collision."""
+        contacts = p.getContactPoints(self.body, self.body, physicsClientId=self._client)
+        return max(0.0, *(-c[8] for c in contacts)) if contacts else 0.0
 
     def save_state(self) -> int:
         """Snapshot the physics state (for one-step lookahead); restore it with restore_state."""

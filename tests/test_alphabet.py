@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from sila_core.errors import ConfigError
-from sila_core.model.kinematics import HandKinematics
 from sila_core.motion.alphabet import ALPHABET, CLASSES, handshape
 from sila_core.motion.letters import HANDSHAPES
 from sila_core.motion.readout import ReadoutConfig, classify
@@ -34,14 +33,6 @@ def test_twins_are_identical_to_their_shape_and_read_as_it() -> None:
         np.testing.assert_array_equal(shape.angles, ALPHABET[shape.twin_of].angles)
         assert shape.reads_as == shape.twin_of and ALPHABET[shape.twin_of].twin_of is None
     assert set(CLASSES) == {n for n, s in ALPHABET.items() if s.twin_of is None}
-
-
-@pytest.mark.parametrize("name", [n for n, s in ALPHABET.items() if s.contact and not s.twin_of])
-def test_contact_shapes_touch_on_the_model(name: str) -> None:
-    # Fingertip link origins within about two fingertip radii, as for D and F.
-    i, j = ALPHABET[name].contact
-    tips = HandKinematics().fingertips(ALPHABET[name].angles)
-    assert np.linalg.norm(tips[i] - tips[j]) < 0.02
 
 
 def test_every_shape_reads_back_as_its_class_and_classes_stay_apart() -> None:

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from orchestrator.cli import main
+from sila_core.model.contact import ContactModel, ProjectionConfig
 from sila_core.motion import load_parquet
 
 REPO = Path(__file__).resolve().parents[1]
@@ -184,6 +185,25 @@ def test_extract_single_image(shared_data: Path, tmp_path: Path, capsys: pytest.
     assert m.metadata["kind"] == "images" and m.metadata["images_total"] == "1"
     assert "hold 0.5s" in m.metadata["timing"]
     np.testing.assert_array_equal(m.angles[0], 0.0)
+
+
+def test_extract_feasible_takes_every_frame_out_of_overlap(shared_data: Path, tmp_path: Path) -> None:
+    # The thumbs-up footage, fitted onto this hand, puts the thumb inside the curled fingers in
+    # most frames (up to 11 mm deep at 30 fps); --feasible moves each such frame out.
+    video = shared_data / "video" / "fist_to_thumbs_up.mp4"
+    if not video.is_file():
+        pytest.skip(f"{video} not found")
+    raw, feasible = tmp_path / "raw.parquet", tmp_path / "feasible.parquet"
+    common = ["--fps", "10", "--max-hands", "1", "--quiet"]
+    assert main(["extract", str(video), "--out", str(raw), *common]) == 0
+    assert main(["extract", str(video), "--out", str(feasible), "--feasible", *common]) == 0
+    before, after = load_parquet(raw), load_parquet(feasible)
+    with ContactModel() as model:
+        assert max(model.deepest(q) for q in before.angles) > 5e-3
+        assert max(model.deepest(q) for q in after.angles) <= ProjectionConfig().tolerance
+    note = after.metadata["contact_projection"]
+    assert note.endswith("(tolerance 0.5 mm)") and int(note.split()[0]) > 0
+    assert "contact_projection" not in before.metadata
 
 
 def test_image_without_a_hand(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

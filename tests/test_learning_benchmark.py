@@ -34,7 +34,7 @@ def _stored_run(bench, letter: str, algo: str, seed: int, args) -> tuple[dict, l
 
 def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeypatch) -> None:
     bench = _bench()
-    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0)
+    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0, self_collision="on")
     runs, curves = [], []
     for letter, algo in (("A", "ppo"), ("B", "ppo"), ("B", "sac")):
         row, rows = _stored_run(bench, letter, algo, 0, args)
@@ -43,14 +43,14 @@ def test_resume_with_a_narrower_selection_keeps_the_other_runs(tmp_path, monkeyp
     pq.write_table(pa.Table.from_pylist(runs), tmp_path / "learning_runs.parquet")
     pq.write_table(pa.Table.from_pylist(curves), tmp_path / "learning_curves.parquet")
     # Nothing to train: A/ppo/seed 0 is stored with the config this invocation would use.
-    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
+    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion, **_: SimpleNamespace(total=1900.0))
     monkeypatch.setattr(bench, "load_motion", lambda path: None)
     monkeypatch.setattr(bench, "run_one", lambda *a: (_ for _ in ()).throw(AssertionError("trained a stored run")))
     # The lookahead column: scored per letter whose motion file exists (only A's here).
     motions = tmp_path / "motions"
     motions.mkdir()
     (motions / "A.txt").write_text("")
-    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion: SimpleNamespace(total=1970.0))
+    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion, **_: SimpleNamespace(total=1970.0))
     monkeypatch.setattr(sys, "argv", ["learning.py", "--letters", "A", "--algos", "ppo", "--seeds", "0", "--resume",
                                       "--out", str(tmp_path), "--motion-dir", str(motions)])
     bench.main()
@@ -68,7 +68,7 @@ def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_p
     # Rows written before a TrainConfig field existed hash differently; their config.json, resolved
     # through today's defaults, is what decides. A config.json for another config is not reused.
     bench = _bench()
-    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0)
+    args = SimpleNamespace(n_envs=None, preset="fast", max_steps=5_000_000, eval_every=10_000, minutes=10.0, self_collision="on")
     runs, curves = [], []
     for seed in (0, 1):
         row, rows = _stored_run(bench, "A", "ppo", seed, args)
@@ -77,7 +77,7 @@ def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_p
         curves += rows
         config = bench.run_config("ppo", seed if seed == 0 else 7, args).to_dict()
         del config["checkpoint_best"]  # as if written before the field existed (its default applies)
-        folder = bench.run_folder(SimpleNamespace(out=tmp_path, preset="fast"), "A", "ppo", seed)
+        folder = bench.run_folder(SimpleNamespace(out=tmp_path, preset="fast", self_collision="on"), "A", "ppo", seed)
         folder.mkdir(parents=True)
         (folder / "config.json").write_text(bench.json.dumps(config))
     pq.write_table(pa.Table.from_pylist(runs), tmp_path / "learning_runs.parquet")
@@ -88,10 +88,10 @@ def test_resume_reuses_a_run_whose_config_json_resolves_to_the_same_config(tmp_p
         trained.append((letter, algo, seed))
         return runs[seed], [c for c in curves if c["seed"] == seed]
 
-    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion: SimpleNamespace(total=1900.0))
+    monkeypatch.setattr(bench, "evaluate_retargeting", lambda motion, **_: SimpleNamespace(total=1900.0))
     monkeypatch.setattr(bench, "load_motion", lambda path: None)
     monkeypatch.setattr(bench, "run_one", fake_run_one)
-    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion: SimpleNamespace(total=1970.0))
+    monkeypatch.setattr(bench, "evaluate_lookahead", lambda motion, **_: SimpleNamespace(total=1970.0))
     # Threads instead of spawned processes: the fake run_one cannot be pickled.
     monkeypatch.setattr(bench.concurrent.futures, "ProcessPoolExecutor",
                         lambda max_workers, mp_context: ThreadPoolExecutor(max_workers))

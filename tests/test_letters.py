@@ -9,10 +9,8 @@ import pytest
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS
-from sila_core.model.kinematics import HandKinematics
 from sila_core.motion import load_deepmimic, load_parquet, shipped_motion_path
 from sila_core.motion.letters import (
-    CONTACTS,
     HANDSHAPES,
     LETTERS,
     OPEN_HAND,
@@ -60,15 +58,6 @@ def test_shapes_are_distinct() -> None:
     d = distance_matrix(HANDSHAPES, HANDSHAPES)
     off = d[~np.eye(len(LETTERS), dtype=bool)]
     assert off.min() > 0.2
-
-
-@pytest.mark.parametrize("letter", sorted(CONTACTS))
-def test_contact_letters_touch_on_the_model(letter: str) -> None:
-    # D and F describe fingertip contacts; on the SiLa hand the tips must be within about
-    # two fingertip radii (~2 cm).
-    i, j = CONTACTS[letter]
-    tips = HandKinematics().fingertips(HANDSHAPES[letter])
-    assert np.linalg.norm(tips[i] - tips[j]) < 0.02
 
 
 def test_described_features() -> None:

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from sila_core.control.lookahead import LookaheadController
-from sila_core.env import ImitationEnv
+from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.errors import ConfigError
 from sila_core.evaluation import evaluate, evaluate_lookahead, evaluate_retargeting
 from sila_core.motion import load_motion, random_motion
+from sila_core.sim import SimConfig
 
 
 def test_with_no_iterations_it_is_retargeting() -> None:
@@ -22,10 +23,13 @@ def test_with_no_iterations_it_is_retargeting() -> None:
 
 def test_it_closes_most_of_retargetings_gap_on_random_motions() -> None:
     # Measured on random_motion(0..2), 400 steps: retargeting 396.7-397.6, lookahead 399.93-399.96.
+    # Self-collision off: random joint trajectories pass the fingers through each other, and a
+    # contact stops both controllers alike, which is not what this compares.
+    free = EnvConfig(sim=SimConfig(self_collision=False))
     for seed in range(3):
         motion = random_motion(seed)
-        base = evaluate_retargeting(motion, 400).total
-        ahead = evaluate_lookahead(motion, 400).total
+        base = evaluate_retargeting(motion, 400, free).total
+        ahead = evaluate_lookahead(motion, 400, free).total
         assert ahead - base > 0.8 * (400 - base), (seed, base, ahead)
 
 

@@ -13,7 +13,6 @@ from sila_core.errors import ConfigError
 from sila_core.extraction.fit import METHODS
 from sila_core.extraction.pipeline import ExtractionConfig, detect_images, detection_angles, image_files
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER
-from sila_core.model.kinematics import HandKinematics
 from sila_core.motion import ReferenceMotion, load_motion
 from sila_core.motion.alphabet import ALPHABET, CLASSES
 from sila_core.motion.letters import HANDSHAPES, LETTERS, letter_motion
@@ -53,16 +52,6 @@ def test_library_is_the_alphabet_within_limits() -> None:
         for name in names:
             r = classify(ALPHABET[name].angles[None], config)[0]
             assert r.nearest == label[reads_as(name)] and r.distance == 0.0 and r.runner_up_distance > apart, (name, r)
-
-
-def test_digit_contacts_on_the_model() -> None:
-    kin = HandKinematics()
-    for digit in DIGITS:
-        shape = ALPHABET[digit]
-        if shape.contact is not None:
-            a, b = shape.contact
-            tips = kin.fingertips(shape.angles)
-            assert np.linalg.norm(tips[a] - tips[b]) < 0.02, digit
 
 
 def test_held_shapes_of_sila_letters() -> None:

@@ -64,6 +64,7 @@ def test_reward_series(result: EvaluationResult, series: dict) -> None:
     np.testing.assert_array_equal(series["/reward/total"][1], t.reward)
     cumulative = series["/reward/cumulative"][1]
     assert cumulative[-1] == pytest.approx(result.total, rel=1e-12)
+    np.testing.assert_array_equal(series["/contact/penetration"][1], 1e3 * t.penetration)
 
 
 def test_sim_time_timeline(result: EvaluationResult, recording: Path) -> None:
@@ -100,6 +101,7 @@ def test_blueprint_present(recording: Path) -> None:
         assert sum(o == f"/joints/{finger}" for _, _, o in views) == 3
     assert ("TimeSeries", "/reward/terms") in origins
     assert ("TimeSeries", "/reward/cumulative") in origins
+    assert ("TimeSeries", "/contact") in origins
 
 
 def test_no_collision_geometry(recording: Path) -> None:

@@ -96,6 +96,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=DetectorConfig().max_num_hands,
         help="hands MediaPipe looks for (default 2, so --hand can choose; 1 is about twice as fast on video)",
     )
+    p.add_argument(
+        "--feasible",
+        action="store_true",
+        help="move each frame to the nearest pose where the SiLa hand's fingers do not pass through each other",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -173,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
         static_timing=timing,
         detector=DetectorConfig(max_num_hands=args.max_hands),
         method=args.method,
+        feasible=args.feasible,
     )
     unit = "frames" if kind == "video" else "images"
     started = time.monotonic()

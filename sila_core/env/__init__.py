@@ -1,10 +1,12 @@
 """The imitation env (gymnasium), its config and its reward, and the registered formulations.
 
 Two ids, each with its formulation as its defaults (`gymnasium.make(id, motion=...)`):
-    SiLa/HandImitationPaper-v1     the paper's: absolute PD targets (action + 1 rad), random
+    SiLa/HandImitationPaper-v2     the paper's: absolute PD targets (action + 1 rad), random
                                    start phase, 2000-step episodes, no early termination
-    SiLa/HandImitationResidual-v1  residual PD targets around clip(ref + 4 (ref - q)),
+    SiLa/HandImitationResidual-v2  residual PD targets around clip(ref + 4 (ref - q)),
                                    symmetric 0.3 rad bounds, 500-step episodes, random start
+Both have the hand's self-collision on. The -v1 ids are the same formulations with the fingers
+free to pass through each other, as SiLa simulated before.
 """
 
 import gymnasium as gym
@@ -21,10 +23,17 @@ from sila_core.env.imitation import (
     ReferenceState,
 )
 from sila_core.env.reward import TERMS, RewardConfig, RewardTerms
+from sila_core.sim import SimConfig
 
-PAPER_ENV_ID = "SiLa/HandImitationPaper-v1"
-RESIDUAL_ENV_ID = "SiLa/HandImitationResidual-v1"
-ENV_CONFIGS: dict[str, EnvConfig] = {PAPER_ENV_ID: EnvConfig(), RESIDUAL_ENV_ID: EnvConfig.residual()}
+PAPER_ENV_ID = "SiLa/HandImitationPaper-v2"
+RESIDUAL_ENV_ID = "SiLa/HandImitationResidual-v2"
+_NO_CONTACT = SimConfig(self_collision=False)
+ENV_CONFIGS: dict[str, EnvConfig] = {
+    PAPER_ENV_ID: EnvConfig(),
+    RESIDUAL_ENV_ID: EnvConfig.residual(),
+    "SiLa/HandImitationPaper-v1": EnvConfig(sim=_NO_CONTACT),
+    "SiLa/HandImitationResidual-v1": EnvConfig.residual(sim=_NO_CONTACT),
+}
 
 
 def register() -> None:

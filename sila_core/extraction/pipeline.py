@@ -35,6 +35,7 @@ from sila_core.extraction.smoothing import (
     one_euro,
     resample,
 )
+from sila_core.model.contact import ProjectionConfig, project_frames
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
 from sila_core.motion.holds import HoldConfig
@@ -65,6 +66,9 @@ class ExtractionConfig:
     "vectors" (each joint from two world-landmark bone vectors, `angles.py`).
     holds: what counts as holding a shape when choosing the signing hand.
     readout: the handshape read-out stored in the motion's metadata (`readout`, JSON).
+    feasible: take every frame to the nearest pose the SiLa hand can take without its fingers
+    passing through each other (`sila_core.model.contact.project`): a real hand's touching
+    fingers, fitted onto this hand's thicker capsules, can overlap on it.
     """
 
     hand: str = "auto"
@@ -81,8 +85,11 @@ class ExtractionConfig:
     method: str = "fit"
     fit: FitConfig = field(default_factory=FitConfig)
     readout: ReadoutConfig = field(default_factory=ReadoutConfig)
+    feasible: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.feasible, bool):
+            raise ConfigError(f"ExtractionConfig.feasible = {self.feasible!r}, expected true or false")
         if self.method not in METHODS:
             raise ConfigError(f"ExtractionConfig.method = {self.method!r}, expected one of {', '.join(METHODS)}")
         if self.hand not in HANDS:
@@ -482,6 +489,13 @@ def detect_images(
 
 
 def _with_readout(motion: ReferenceMotion, config: ExtractionConfig) -> ReferenceMotion:
+    if config.feasible:
+        angles, moved = project_frames(motion.angles)
+        note = (
+            f"{int((moved > 0).sum())} of {len(moved)} frames moved, at most {moved.max():.3f} rad "
+            f"(tolerance {ProjectionConfig().tolerance * 1e3:g} mm)"
+        )
+        motion = dataclasses.replace(motion, angles=angles, metadata={**motion.metadata, "contact_projection": note})
     held = read_motion(motion, config.readout)
     return dataclasses.replace(motion, metadata={**motion.metadata, "readout": readout_json(held, config.readout)})
 

@@ -97,7 +97,19 @@ def _cylinder_inertial(length: float, radius: float) -> str:
     )
 
 
-def _segment_link(name: str, length: float, radius: float, material: str) -> str:
+def _capsule_collision(length: float, radius: float, distal: bool) -> str:
+    # A capsule: PyBullet's capsule contacts are exact (its margin is the radius), where a
+    # cylinder's convex margin reports about a millimetre of false overlap. A proximal or middle
+    # capsule runs joint to joint, its round ends overlapping the neighbour it is excluded from
+    # colliding with; a distal capsule's round end stops at the fingertip.
+    core = length - radius if distal else length
+    return (
+        f'    <collision>\n      <origin xyz="0 0 {core / 2:.5g}" rpy="0 0 0"/>\n'
+        f'      <geometry><capsule radius="{radius:.5g}" length="{core:.5g}"/></geometry>\n    </collision>\n'
+    )
+
+
+def _segment_link(name: str, length: float, radius: float, material: str, distal: bool) -> str:
     # Each segment is a cylinder from the joint along +z, with a sphere at the knuckle.
     geom = f'<cylinder radius="{radius:.5g}" length="{length:.5g}"/>'
     origin = f'<origin xyz="0 0 {length / 2:.5g}" rpy="0 0 0"/>'
@@ -108,7 +120,7 @@ def _segment_link(name: str, length: float, radius: float, material: str) -> str
         f'    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
         f'      <geometry><sphere radius="{radius:.5g}"/></geometry>\n'
         f'      <material name="{material}"/>\n    </visual>\n'
-        f"    <collision>\n      {origin}\n      <geometry>{geom}</geometry>\n    </collision>\n"
+        f"{_capsule_collision(length, radius, distal)}"
         f"{_cylinder_inertial(length, radius)}"
         f"  </link>\n"
     )
@@ -140,7 +152,7 @@ def generate_urdf() -> str:
         origin_xyz, origin_rpy = fg.base_xyz, fg.base_rpy
         for kind, segment, length in zip(JOINT_KINDS, ("proximal", "middle", "distal"), fg.lengths, strict=False):
             link = f"{fg.name}_{segment}"
-            parts.append(_segment_link(link, length, fg.radius, "skin"))
+            parts.append(_segment_link(link, length, fg.radius, "skin", segment == "distal"))
             parts.append(
                 f'  <joint name="{fg.name}_{kind}" type="revolute">\n'
                 f'    <parent link="{parent}"/>\n    <child link="{link}"/>\n'

@@ -9,12 +9,17 @@ on it: they are *twins*, with identical angles, and the read-out treats each twi
 class (named after its first member in `CLASSES`). J and Z are movements of the hand in ASL; SiLa
 signs their handshapes (I and D) without the movement, so they are twins of I and D.
 
-A–F are SiLa's shipped letters (`sila_core.motion.letters`), unchanged. The thumb and the fingers
-of each contact shape were found by least squares over the model's forward kinematics so that the
-two fingertips meet, then rounded to 0.05 rad. The shapes of 1, U (2), W (6), 7 and 8 were then
+A–F are SiLa's shipped letters (`sila_core.motion.letters`). The thumb and the fingers of each
+contact shape were found by least squares over the model's forward kinematics so that the two
+fingertips meet, then rounded to 0.05 rad. The shapes of 1, U (2), W (6), 7 and 8 were then
 moved, within those contacts, to the ASL number handshapes as real photos of the digits read them:
 the ring and pinky of 7 and 6 bent low at the knuckle, the middle of 8 bent over, the thumb of 1
 and 2 folded onto the palm (sila_core/extraction/README.md, the digit photos).
+Last, every shape went through the contact projection (`sila_core.model.contact`) and was rounded
+to 1e-3 rad: the contact shapes had their fingertips meeting inside each other (up to 12 mm deep
+on the collision capsules), and now touch at the surface; W's thumb cannot reach the pinky on this
+hand (its thumb has no opposition axis): it stays as designed, 7.6 mm short. docs/presets.md
+lists how far each shape moved; a test checks every shape is feasible and keeps its contact.
 """
 
 from __future__ import annotations
@@ -69,26 +74,26 @@ _TABLE: dict[str, tuple] = {
     "H": ("U", "index and middle together, pointing sideways", None, "the same shape as U, turned sideways"),
     "I": (_angles(_THUMB_ACROSS, _FIST, _FIST, _FIST, _UP), "pinky up, thumb across the fingers", None, ""),
     "J": ("I", "I traced as a J", None, "a movement of the hand: SiLa signs the I shape without it"),
-    "K": (_angles((0.4, 0.8, 0.95), _UP, (1.6, 0.45, 0.2), _FIST, _FIST),
+    "K": (_angles((0.316, 0.803, 0.975), _UP, (1.744, 0.495, 0.247), _FIST, _FIST),
           "index up, middle forward, thumb tip on the middle finger", (0, 2), ""),
     "L": (_angles(_UP, _UP, _FIST, _FIST, _FIST), "index up, thumb out", None, ""),
-    "M": (_angles((0.65, 1.3, 1.25), _FOLD, _FOLD, (1.9, 0.6, 0.8), _FIST),
+    "M": (_angles((0.539, 1.207, 1.23), _FOLD, _FOLD, (2.0, 0.657, 0.8), _FIST),
           "three fingers folded over the thumb, its tip under the ring finger", (0, 3), ""),
-    "N": (_angles((0.25, 1.2, 1.2), _FOLD, (1.55, 0.8, 0.8), _FIST, _FIST),
+    "N": (_angles((0.088, 1.11, 1.194), _FOLD, (1.577, 0.813, 0.801), _FIST, _FIST),
           "two fingers folded over the thumb, its tip under the middle finger", (0, 2), ""),
-    "O": (_angles((0.0, 1.05, 1.2), (1.55, 0.6, 0.6), (0.8, 1.1, 0.6), (0.8, 1.1, 0.6), (0.8, 1.1, 0.6)),
+    "O": (_angles((0.0, 0.88, 1.132), (1.702, 0.672, 0.6), (0.8, 1.1, 0.6), (0.8, 1.1, 0.6), (0.8, 1.1, 0.6)),
           "fingers curved to meet the thumb in a circle", (0, 1), ""),
     "P": ("K", "K pointing down", None, "the same shape as K, the palm turned down"),
     "Q": ("G", "G pointing down", None, "the same shape as G, the palm turned down"),
     "R": ("U", "index and middle crossed", None, "crossing needs finger abduction, which this hand lacks"),
     "S": (_angles((0.9, 0.5, 0.5), _FIST, _FIST, _FIST, _FIST), "fist, thumb across the front of the fingers", None, ""),
-    "T": (_angles((0.0, 1.05, 1.45), (1.55, 0.7, 0.8), _FIST, _FIST, _FIST),
+    "T": (_angles((0.0, 0.869, 1.382), (1.738, 0.784, 0.8), _FIST, _FIST, _FIST),
           "fist, thumb tip tucked under the index", (0, 1), ""),
     "U": (_angles(_THUMB_FOLDED, _UP, _UP, _FIST, _FIST), "index and middle up together, thumb across", None, ""),
     "V": ("U", "index and middle up, spread", None, "spreading needs finger abduction, which this hand lacks"),
     "W": (_angles((1.1, 0.8, 1.7), _UP, _UP, _UP, (2.0, 0.6, 0.3)),
           "index, middle and ring up, thumb holding the pinky", (0, 4), ""),
-    "X": (_angles((0.25, 1.3, 1.3), (0.3, 1.4, 1.2), (1.6, 0.85, 0.9), _FIST, _FIST),
+    "X": (_angles((0.045, 1.206, 1.312), (0.3, 1.4, 1.2), (1.609, 0.849, 0.899), _FIST, _FIST),
           "index hooked, thumb on the middle finger", (0, 2), ""),
     "Y": (_angles(_UP, _FIST, _FIST, _FIST, _UP), "thumb and pinky out", None, ""),
     "Z": ("D", "index traces a Z", None, "a movement of the hand: SiLa signs the D shape without it"),
@@ -99,8 +104,8 @@ _TABLE: dict[str, tuple] = {
     "4": ("B", "four fingers up, spread, thumb across the palm", None, "B spread apart; spreading needs abduction"),
     "5": (_angles(_UP, _UP, _UP, _UP, _UP), "all five open", None, ""),
     "6": ("W", "thumb touches the pinky, three fingers up", None, "the same handshape as W in ASL"),
-    "7": (_angles((0.5, 1.5, 1.2), _UP, _UP, (1.6, 1.2, 0.6), _UP), "thumb touches the ring finger", (0, 3), ""),
-    "8": (_angles((0.1, 1.2, 1.4), _UP, (1.2, 1.3, 0.8), _UP, _UP), "thumb touches the middle finger", (0, 2), ""),
+    "7": (_angles((0.449, 1.459, 1.195), _UP, _UP, (1.628, 1.244, 0.613), _UP), "thumb touches the ring finger", (0, 3), ""),
+    "8": (_angles((0.127, 1.208, 1.396), _UP, (1.246, 1.299, 0.794), _UP, _UP), "thumb touches the middle finger", (0, 2), ""),
     "9": ("F", "thumb touches the index, three fingers up", None, "the same handshape as F in ASL"),
 }
 

@@ -5,8 +5,10 @@ flexion, radians in [0, 2]). The angles were chosen by the project from the ASL 
 descriptions below, not copied from anyone's capture. For the two letters whose description
 is a contact (D: the thumb touches the middle finger; F: the thumb touches the index), the
 thumb angles were picked with a coarse grid search (0.1 rad steps) over the model's own forward
-kinematics (`sila_core.model.kinematics`), so that the fingertips meet on the SiLa hand; a test checks
-that they still do.
+kinematics (`sila_core.model.kinematics`), so that the fingertips meet on the SiLa hand. Then every
+shape went through the contact projection (`sila_core.model.contact`): only D moved (at most
+0.049 rad), its thumb and middle fingertip closed from 2.2 mm apart to touching; a test checks each
+shape is feasible and keeps its contact.
 
 A motion is built from a shape as: open hand (held briefly) -> smooth transition -> hold ->
 smooth return -> open hand. It loops ("wrap"): first and last frames are both the open hand,
@@ -59,8 +61,8 @@ HANDSHAPES: dict[str, np.ndarray] = {
     # matching curve.
     "C": _shape((0.5, 0.4, 0.3), (0.6, 0.8, 0.5), (0.6, 0.8, 0.5), (0.6, 0.8, 0.5), (0.6, 0.8, 0.5)),
     # D: the index straight up, the middle, ring and pinky curled to meet the thumb tip
-    # (thumb from the contact search against the middle fingertip).
-    "D": _shape((0.2, 1.1, 1.7), (0.0, 0.0, 0.0), (1.2, 1.4, 0.8), (1.2, 1.4, 0.8), (1.2, 1.4, 0.8)),
+    # (thumb from the contact search against the middle fingertip, then the contact projection).
+    "D": _shape((0.225, 1.11, 1.696), (0.0, 0.0, 0.0), (1.249, 1.388, 0.789), (1.2, 1.4, 0.8), (1.2, 1.4, 0.8)),
     # E: the fingers bent over the thumb: knuckles partly bent, middle and end joints bent hard so
     # the fingertips come down onto the thumb, which is tucked across the palm.
     "E": _shape((1.3, 0.6, 0.5), (0.6, 1.7, 1.2), (0.6, 1.7, 1.2), (0.6, 1.7, 1.2), (0.6, 1.7, 1.2)),

@@ -52,7 +52,7 @@ _DESCRIBED = {
 
 # Inverse mean absolute deviation per joint (thumb..pinky x MCP, PIP, DIP), normalised to mean 1.
 READOUT_WEIGHTS: np.ndarray = np.array(
-    [0.55, 0.45, 0.32, 0.46, 2.12, 3.43, 0.62, 1.75, 1.51, 0.53, 0.84, 0.63, 0.69, 0.46, 0.63]
+    [0.54, 0.46, 0.32, 0.44, 2.26, 3.39, 0.60, 1.73, 1.50, 0.53, 0.84, 0.63, 0.68, 0.45, 0.63]
 )
 READOUT_WEIGHTS.setflags(write=False)
 # A joint read this well or better does not get a larger weight (no division by ~0).

@@ -33,7 +33,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.023845" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0105" length="0.04769"/></geometry>
+      <geometry><capsule radius="0.0105" length="0.04769"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.023845" rpy="0 0 0"/>
@@ -62,7 +62,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.01862" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0105" length="0.03724"/></geometry>
+      <geometry><capsule radius="0.0105" length="0.03724"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.01862" rpy="0 0 0"/>
@@ -90,8 +90,8 @@
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.01501" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0105" length="0.03002"/></geometry>
+      <origin xyz="0 0 0.00976" rpy="0 0 0"/>
+      <geometry><capsule radius="0.0105" length="0.01952"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.01501" rpy="0 0 0"/>
@@ -137,7 +137,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.023275" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.04655"/></geometry>
+      <geometry><capsule radius="0.0085" length="0.04655"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.023275" rpy="0 0 0"/>
@@ -166,7 +166,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.013585" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.02717"/></geometry>
+      <geometry><capsule radius="0.0085" length="0.02717"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.013585" rpy="0 0 0"/>
@@ -194,8 +194,8 @@
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.009215" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.01843"/></geometry>
+      <origin xyz="0 0 0.004965" rpy="0 0 0"/>
+      <geometry><capsule radius="0.0085" length="0.00993"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.009215" rpy="0 0 0"/>
@@ -241,7 +241,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.02527" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0088" length="0.05054"/></geometry>
+      <geometry><capsule radius="0.0088" length="0.05054"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.02527" rpy="0 0 0"/>
@@ -270,7 +270,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.01615" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0088" length="0.0323"/></geometry>
+      <geometry><capsule radius="0.0088" length="0.0323"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.01615" rpy="0 0 0"/>
@@ -298,8 +298,8 @@
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.01026" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0088" length="0.02052"/></geometry>
+      <origin xyz="0 0 0.00586" rpy="0 0 0"/>
+      <geometry><capsule radius="0.0088" length="0.01172"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.01026" rpy="0 0 0"/>
@@ -345,7 +345,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.02318" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0083" length="0.04636"/></geometry>
+      <geometry><capsule radius="0.0083" length="0.04636"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.02318" rpy="0 0 0"/>
@@ -374,7 +374,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.015675" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0083" length="0.03135"/></geometry>
+      <geometry><capsule radius="0.0083" length="0.03135"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.015675" rpy="0 0 0"/>
@@ -402,8 +402,8 @@
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.010165" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0083" length="0.02033"/></geometry>
+      <origin xyz="0 0 0.006015" rpy="0 0 0"/>
+      <geometry><capsule radius="0.0083" length="0.01203"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.010165" rpy="0 0 0"/>
@@ -449,7 +449,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.01938" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0075" length="0.03876"/></geometry>
+      <geometry><capsule radius="0.0075" length="0.03876"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.01938" rpy="0 0 0"/>
@@ -478,7 +478,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.011115" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0075" length="0.02223"/></geometry>
+      <geometry><capsule radius="0.0075" length="0.02223"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.011115" rpy="0 0 0"/>
@@ -506,8 +506,8 @@
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.008835" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0075" length="0.01767"/></geometry>
+      <origin xyz="0 0 0.005085" rpy="0 0 0"/>
+      <geometry><capsule radius="0.0075" length="0.01017"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.008835" rpy="0 0 0"/>
