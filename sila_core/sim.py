@@ -17,7 +17,16 @@ import numpy as np
 import pybullet as p
 
 from sila_core.errors import ConfigError
-from sila_core.model.hand import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS, URDF_PATH
+from sila_core.model.hand import (
+    JOINT_LOWER,
+    JOINT_NAMES,
+    JOINT_UPPER,
+    NUM_JOINTS,
+    SEGMENT_LINKS,
+    TIP_LINKS,
+    URDF_PATH,
+    never_touching_pairs,
+)
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
 
@@ -90,6 +99,9 @@ class HandSim:
             by_name[info[1].decode()] = i
             link_by_name[info[12].decode()] = i
         self.joint_indices = [by_name[n] for n in JOINT_NAMES]
+        if self.config.self_collision:
+            for a, b in never_touching_pairs():  # about 6% of a step: half the pairs, never in contact
+                p.setCollisionFilterPair(self.body, self.body, link_by_name[a], link_by_name[b], 0, physicsClientId=c)
         self.link_indices = [link_by_name[n] for n in self.link_names]
         # Disable PyBullet's default velocity motors so only our controller acts.
         p.setJointMotorControlArray(

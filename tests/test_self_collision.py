@@ -10,7 +10,7 @@ import pytest
 from sila_core.errors import ConfigError
 from sila_core.evaluation import evaluate_retargeting
 from sila_core.model.contact import ContactModel, ProjectionConfig, project_frames, tip_pair
-from sila_core.model.hand import FINGERS
+from sila_core.model.hand import FINGERS, never_touching_pairs
 from sila_core.motion import load_motion
 from sila_core.motion.alphabet import ALPHABET
 from sila_core.motion.letters import HANDSHAPES
@@ -38,21 +38,23 @@ def test_open_hand_and_flat_b_do_not_overlap(model: ContactModel) -> None:
     assert model.overlaps(HANDSHAPES["B"]) == []
 
 
-def test_neighbouring_fingers_never_overlap_beyond_the_tolerance(model: ContactModel) -> None:
+def test_neighbouring_fingers_never_overlap_and_the_pairs_left_out_never_touch() -> None:
     segments = ("proximal", "middle", "distal")
-    pairs = tuple(
+    neighbours = tuple(
         (f"{a}_{s}", f"{b}_{t}") for a, b in zip(FINGERS[1:], FINGERS[2:], strict=False) for s in segments for t in segments
     )
-    rng = np.random.default_rng(0)
-    closest = min(model.distances(rng.uniform(0, 2, 15), pairs).min() for _ in range(40))
-    assert closest >= -TOLERANCE
-    assert closest < 2e-3  # side by side they nearly touch: the capsules are not shrunk
+    apart = never_touching_pairs()
+    assert set(neighbours) <= set(apart) and len(apart) == 6 * 9  # every pair of the four fingers
+    with ContactModel() as full:
+        rng = np.random.default_rng(0)
+        closest = min(full.distances(rng.uniform(0, 2, 15), apart).min() for _ in range(40))
+    assert 0.0 < closest < 2e-3  # side by side they nearly touch, never overlap
 
 
 def test_parent_child_pairs_are_not_collision_pairs(model: ContactModel) -> None:
     assert ("index_proximal", "index_middle") not in model.pairs and ("palm", "index_proximal") not in model.pairs
     assert ("index_proximal", "index_distal") in model.pairs and ("palm", "thumb_distal") in model.pairs
-    assert len(model.pairs) == 16 * 15 // 2 - 15
+    assert len(model.pairs) == 16 * 15 // 2 - 15 - len(never_touching_pairs())
 
 
 @pytest.mark.parametrize("name", SHAPES)

@@ -9,7 +9,8 @@ more than `ProjectionConfig.tolerance` and each contact the shape requires is ke
 surfaces at most `contact_gap` apart (where the hand cannot make every contact, the nearest pose
 without overlap, and `Projection.gaps` says how far apart they stay). It is a small constrained least-squares problem, solved by
 SLSQP; pairs far apart in the start pose are left out of it, and any that the solution brings
-into overlap are added and the problem solved again.
+into overlap are added and the problem solved again. Pairs of fingers whose planes never meet
+(`never_touching_pairs`) are left out altogether, as in the simulation.
 """
 
 from __future__ import annotations
@@ -21,7 +22,16 @@ import pybullet as p
 from scipy.optimize import minimize
 
 from sila_core.errors import ConfigError
-from sila_core.model.hand import FINGERS, JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, URDF_PATH
+from sila_core.model.hand import (
+    FINGERS,
+    JOINT_LOWER,
+    JOINT_NAMES,
+    JOINT_UPPER,
+    NUM_JOINTS,
+    SEGMENT_LINKS,
+    URDF_PATH,
+    never_touching_pairs,
+)
 
 PALM = "palm"
 LINKS: tuple[str, ...] = (PALM, *SEGMENT_LINKS)
@@ -77,11 +87,13 @@ class ContactModel:
         self._index = {n: link_of[n] for n in LINKS}
         self._name = {i: n for n, i in self._index.items()}
         index = [self._index[n] for n in LINKS]
+        apart = set(never_touching_pairs())
         self.pairs: tuple[tuple[str, str], ...] = tuple(
             (LINKS[a], LINKS[b])
             for a in range(len(LINKS))
             for b in range(a + 1, len(LINKS))
             if parent_of.get(index[b]) != index[a] and parent_of.get(index[a]) != index[b]
+            and (LINKS[a], LINKS[b]) not in apart
         )
 
     def close(self) -> None:

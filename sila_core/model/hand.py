@@ -81,6 +81,19 @@ def finger_geometry() -> list[FingerGeometry]:
     return out
 
 
+def never_touching_pairs() -> tuple[tuple[str, str], ...]:
+    """Link pairs of two fingers that cannot touch in any pose: without abduction each of the four
+    fingers flexes in its own plane x = const, and two planes farther apart than the two radii keep
+    every pair of their segments apart. The simulation skips these pairs."""
+    fingers = {g.name: g for g in finger_geometry() if g.name != "thumb"}
+    segments = ("proximal", "middle", "distal")
+    out = []
+    for a, b in ((a, b) for i, a in enumerate(fingers) for b in list(fingers)[i + 1 :]):
+        if abs(fingers[a].base_xyz[0] - fingers[b].base_xyz[0]) > fingers[a].radius + fingers[b].radius:
+            out += [(f"{a}_{s}", f"{b}_{t}") for s in segments for t in segments]
+    return tuple(out)
+
+
 def _fmt(values: tuple[float, ...]) -> str:
     return " ".join(f"{v:.5g}" for v in values)
 
