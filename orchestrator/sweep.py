@@ -35,10 +35,11 @@ from orchestrator.trials import (
     TrialRequest,
     record_best,
     run_trial,
-    validate_motions,
+    sweep_motions,
     validate_training,
+    write_artifacts,
 )
-from sila_core.errors import ConfigError
+from sila_core.errors import ConfigError, SiLaError
 
 STUDY_DB = "study.db"
 
@@ -114,6 +115,7 @@ class _Scheduler:
                  concurrency: int, progress: SweepProgress, commit: str | None, poll_s: float,
                  cluster: ray_backend.Cluster) -> None:
         self.spec, self.sources, self.store, self.ctx, self.cluster = spec, sources, store, ctx, cluster
+        self.folder = store.folder
         self.concurrency, self.progress, self.commit, self.poll_s = concurrency, progress, commit, poll_s
         self.in_flight: dict[Any, tuple[Source, TrialRequest]] = {}
         self.by_trial: dict[str, tuple[Source, TrialRequest]] = {}
@@ -141,6 +143,11 @@ class _Scheduler:
         objective: float | None = None
         curve: list[dict[str, Any]] = []
         ended = utc_now()
+        if res.error is None:
+            try:  # the trial's files, carried back from its worker, into the sweep folder
+                write_artifacts(self.folder, res.value.artifacts, res.value.values)
+            except (OSError, SiLaError) as exc:
+                res = ray_backend.TaskOutcome(error=f"writing its files failed: {type(exc).__name__}: {exc}")
         if res.error is not None:
             status, values["error"] = "failed", res.error
         else:
@@ -236,7 +243,7 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
     opts = options or SweepOptions()
     t0 = time.monotonic()
     validate_training(spec)  # fail on a bad TrainConfig or a missing motion before Ray starts
-    validate_motions(spec)
+    motions = sweep_motions(spec)
     folder = Path(opts.out_root) / spec.name
     recordings = opts.recordings or spec.recordings
     check_writable(folder)
@@ -267,7 +274,7 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
         hp = spec.hyperparameter
         if hp is not None and hp.pruner.kind != "none":
             mailbox = ray_backend.Mailbox()
-        ctx = TrialContext(str(folder.resolve()), recordings, sources[0].name, mailbox)
+        ctx = TrialContext(recordings, sources[0].name, mailbox, motions)
         _clean_partial_recordings(folder)
         studies = {s.name: StudyProgress(s.name, s.total, s.direction) for s in sources}
         for r in store.trials:  # rows from earlier runs count as done
@@ -309,11 +316,15 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
 
 
 def _record_best(spec: SweepSpec, store: ResultStore, ctx: TrialContext, direction: dict[str, str]) -> list[str]:
-    """Write the recordings of the best trials (in parallel, on Ray); a failure here only warns."""
+    """Write the recordings of the best trials (made in parallel on Ray, each from the trial's model,
+    which the driver sends); a failure here only warns."""
     todo = [r for r in _best_rows(spec, store.trials, direction) if not r.get("recording_path")]
     if not todo:
         return []
-    handles = {ray_backend.submit(record_best, (spec, r, ctx), spec.execution.num_cpus_per_trial): r for r in todo}
+    handles = {}
+    for r in todo:
+        model = Path(r["model_path"]).read_bytes() if r.get("model_path") else None
+        handles[ray_backend.submit(record_best, (spec, r, ctx, model), spec.execution.num_cpus_per_trial)] = r
     warnings = []
     pending = list(handles)
     while pending:
@@ -322,10 +333,15 @@ def _record_best(spec: SweepSpec, store: ResultStore, ctx: TrialContext, directi
             pending.remove(h)
             row = handles[h]
             res = ray_backend.outcome(h)
+            if res.error is None:
+                values = {"recording_path": res.value[0].path if res.value else None}
+                try:
+                    write_artifacts(store.folder, res.value, values)
+                    row["recording_path"] = values["recording_path"]
+                except (OSError, SiLaError) as exc:
+                    res = ray_backend.TaskOutcome(error=f"{type(exc).__name__}: {exc}")
             if res.error is not None:
                 warnings.append(f"recording of {row['trial_id']} failed: {res.error}")
-            else:
-                row["recording_path"] = res.value
     store.flush()
     return warnings
 

@@ -3,13 +3,22 @@
 `run_trial(spec, request, ctx)` returns a TrialOutcome or raises; the driver turns a raise, a
 NaN objective or a dead worker into a failed row. Nothing here talks to Optuna: intermediate
 values for pruning go through `ctx.mailbox` (orchestrator.backends.ray.Mailbox).
+
+A trial never touches the driver's files: on a cluster its worker has a disk of its own. It gets
+its motions from the driver (`TrialContext.motions`), writes its model and recording into a
+temporary folder of its own, and returns their bytes with its outcome (`TrialOutcome.artifacts`),
+which Ray carries back through its object store; the driver writes them into the sweep folder
+(`write_artifacts`).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
+import shutil
 import socket
+import tempfile
 import time
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -36,21 +45,61 @@ class TrialRequest:
 
 @dataclass(frozen=True)
 class TrialContext:
-    sweep_dir: str
     recordings: str  # none | best | all
     first_study: str
     mailbox: Any = None  # ray_backend.Mailbox when the search prunes
+    # Every motion the sweep names by path, loaded by the driver: a worker on another node cannot
+    # read the driver's files. shipped: and random: motions are made where they are used.
+    motions: dict[str, ReferenceMotion] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Artifact:
+    """A file a trial made, for the driver to write at `path` (relative to the sweep folder)."""
+
+    path: str
+    data: bytes
+    sha256: str
+
+    @classmethod
+    def of(cls, path: str, file: Path) -> Artifact:
+        data = file.read_bytes()
+        return cls(path, data, hashlib.sha256(data).hexdigest())
 
 
 @dataclass(frozen=True)
 class TrialOutcome:
     objective: float
-    values: dict[str, Any]  # trials.parquet columns
+    values: dict[str, Any]  # trials.parquet columns; model_path/recording_path relative to the sweep folder
     curve: list[dict[str, Any]] = field(default_factory=list)  # curves.parquet rows
     pruned: bool = False
     started_at: datetime | None = None
     ended_at: datetime | None = None
     host: str = ""
+    artifacts: tuple[Artifact, ...] = ()
+
+# Columns that hold an artifact's path: relative in a TrialOutcome, absolute once the driver wrote it.
+ARTIFACT_COLUMNS = ("model_path", "recording_path")
+
+
+def write_artifacts(folder: Path, artifacts: tuple[Artifact, ...], values: dict[str, Any]) -> None:
+    """Write a trial's files under `folder` (each atomically) and make its path columns point at
+    them. A file whose bytes do not match its digest is an error: nothing of it is written."""
+    from sila_core.util.io import atomic_write
+
+    for art in artifacts:
+        target = (folder / art.path).resolve()
+        if folder.resolve() not in target.parents or hashlib.sha256(art.data).hexdigest() != art.sha256:
+            raise ConfigError(f"artifact {art.path!r}: damaged in transfer or outside the sweep folder")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(target, lambda tmp, data=art.data: Path(tmp).write_bytes(data))
+    for column in ARTIFACT_COLUMNS:
+        if values.get(column):
+            values[column] = str(folder.resolve() / values[column])
+
+
+def _collect_artifacts(staging: Path) -> tuple[Artifact, ...]:
+    return tuple(Artifact.of(f.relative_to(staging).as_posix(), f) for f in sorted(staging.rglob("*")) if f.is_file())
 
 
 # ---- motions ---------------------------------------------------------------------------------
@@ -65,6 +114,25 @@ def resolve_motion(ref: str, base_dir: str) -> ReferenceMotion:
         return random_motion(int(seed))
     path = Path(ref)
     return load_motion_file(path if path.is_absolute() else Path(base_dir) / path)
+
+
+def trial_motion(ref: str, spec: SweepSpec, ctx: TrialContext) -> ReferenceMotion:
+    """The motion `ref` names: the driver's copy when it is a file, else made here."""
+    if ref in ctx.motions:
+        return ctx.motions[ref]
+    return resolve_motion(ref, spec.base_dir)
+
+
+def sweep_motions(spec: SweepSpec) -> dict[str, ReferenceMotion]:
+    """Every motion the sweep names by path, loaded once in the driver (a missing or bad file fails
+    here, before Ray starts)."""
+    refs = []
+    if spec.hyperparameter is not None:
+        refs.append(spec.hyperparameter.motion)
+    if spec.grid is not None:
+        refs += [grid_motion_ref(spec.grid, letter, spec.base_dir) for letter in spec.grid.letters]
+    return {ref: resolve_motion(ref, spec.base_dir) for ref in dict.fromkeys(refs)
+            if not ref.startswith(("shipped:", "random:"))}
 
 
 def grid_motion_ref(grid: GridSpec, letter: str, base_dir: str) -> str:
@@ -98,18 +166,24 @@ def run_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> Tria
     if spec.testing.trial_delay_s:
         time.sleep(spec.testing.trial_delay_s)
     nan = _inject(spec, request, ctx) == "nan"
-    if spec.kind == "pd_tuning":
-        out = _pd_trial(spec, request, ctx)
-    elif request.params.get("algo") == RETARGETING:
-        out = _retargeting_trial(spec, request, ctx)
-    else:
-        out = _training_trial(spec, request, ctx)
+    staging = Path(tempfile.mkdtemp(prefix=f"sila-{request.trial_id}-"))
+    try:
+        if spec.kind == "pd_tuning":
+            out = _pd_trial(spec, request, ctx, staging)
+        elif request.params.get("algo") == RETARGETING:
+            out = _retargeting_trial(spec, request, ctx, staging)
+        else:
+            out = _training_trial(spec, request, ctx, staging)
+        artifacts = _collect_artifacts(staging)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
     objective = math.nan if nan else out.objective
-    return TrialOutcome(objective, out.values, out.curve, out.pruned, started, utc_now(), socket.gethostname())
+    return TrialOutcome(objective, out.values, out.curve, out.pruned, started, utc_now(), socket.gethostname(), artifacts)
 
 
-def recording_path(ctx: TrialContext, trial_id: str) -> Path:
-    return Path(ctx.sweep_dir) / "recordings" / f"{trial_id}.rrd"
+def recording_path(trial_id: str) -> str:
+    """Where a trial's recording goes, relative to the sweep folder."""
+    return f"recordings/{trial_id}.rrd"
 
 
 def write_recording(result: Any, path: Path, metadata: dict[str, Any]) -> Path:
@@ -121,7 +195,7 @@ def write_recording(result: Any, path: Path, metadata: dict[str, Any]) -> Path:
     return write_evaluation_recording(result, path, metadata)
 
 
-def _pd_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+def _pd_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, staging: Path) -> TrialOutcome:
     from sila_core.control.pd_tuning import control_error
 
     pd = spec.pd_tuning
@@ -140,7 +214,8 @@ def _pd_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> Tria
     }
     if ctx.recordings == "all":
         meta = {"sweep": spec.name, "trial_id": request.trial_id, "kp": kp, "kd": kd}
-        values["recording_path"] = str(write_recording(result, recording_path(ctx, request.trial_id), meta))
+        write_recording(result, staging / recording_path(request.trial_id), meta)
+        values["recording_path"] = recording_path(request.trial_id)
     return TrialOutcome(err.eps_control, values)
 
 
@@ -148,22 +223,23 @@ def _terms(term_sums: dict[str, float]) -> dict[str, float]:
     return {col: float(term_sums[col[len("term_") :]]) for col in TERM_COLUMNS if col[len("term_") :] in term_sums}
 
 
-def _retargeting_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+def _retargeting_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, staging: Path) -> TrialOutcome:
     from sila_core.evaluation import evaluate_retargeting
 
     grid = spec.grid
     assert grid is not None
     letter = request.params["letter"]
     ref = grid_motion_ref(grid, letter, spec.base_dir)
-    result = evaluate_retargeting(resolve_motion(ref, spec.base_dir), grid.eval_steps)
+    result = evaluate_retargeting(trial_motion(ref, spec, ctx), grid.eval_steps)
     values = {"letter": letter, "algo": RETARGETING, "motion": ref, "env_steps": 0, **_terms(result.term_sums)}
     if ctx.recordings == "all":
         meta = {"sweep": spec.name, "trial_id": request.trial_id, "letter": letter, "controller": RETARGETING}
-        values["recording_path"] = str(write_recording(result, recording_path(ctx, request.trial_id), meta))
+        write_recording(result, staging / recording_path(request.trial_id), meta)
+        values["recording_path"] = recording_path(request.trial_id)
     return TrialOutcome(result.total, values)
 
 
-def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -> TrialOutcome:
+def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, staging: Path) -> TrialOutcome:
     from sila_core.learning import TrainConfig, evaluate_policy, train
 
     params = dict(request.params)
@@ -180,8 +256,8 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -
         motion_ref = grid_motion_ref(grid, letter, spec.base_dir)
         tspec = grid.train_for(algo)
         algo_params = {}
-    motion = resolve_motion(motion_ref, spec.base_dir)
-    model_dir = Path(ctx.sweep_dir) / "models" / request.trial_id
+    motion = trial_motion(motion_ref, spec, ctx)
+    model_dir = staging / "models" / request.trial_id
     rewards, curve_rows, terms, pruned, steps, model_path = [], [], {}, False, 0, None
     for k, seed in enumerate(seeds):
         overrides = tspec.config_overrides(seed, algo_params)
@@ -214,14 +290,15 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext) -
         "motion": motion_ref,
         "reward_std": std,
         "env_steps": steps,
-        "model_path": str(model_path) if model_path else None,
+        "model_path": Path(model_path).relative_to(staging).as_posix() if model_path else None,
         **_terms(terms),
         **{k: v for k, v in algo_params.items()},
     }
     if ctx.recordings == "all" and model_path is not None:
         result_eval = evaluate_policy(model_path, motion)
         meta = {"sweep": spec.name, "trial_id": request.trial_id, "algo": algo, "letter": letter or ""}
-        values["recording_path"] = str(write_recording(result_eval, recording_path(ctx, request.trial_id), meta))
+        write_recording(result_eval, staging / recording_path(request.trial_id), meta)
+        values["recording_path"] = recording_path(request.trial_id)
     return TrialOutcome(mean, values, curve_rows, pruned)
 
 
@@ -242,38 +319,40 @@ def _pruning_callback(ctx: TrialContext, trial_id: str, total_steps: int) -> Any
     return on_evaluation
 
 
-def record_best(spec: SweepSpec, row: dict[str, Any], ctx: TrialContext) -> str:
-    """Re-create the evaluation of a finished trial and write its recording (for --recordings best)."""
+def record_best(spec: SweepSpec, row: dict[str, Any], ctx: TrialContext, model: bytes | None = None) -> tuple[Artifact, ...]:
+    """Re-create the evaluation of a finished trial and make its recording (for --recordings best).
+
+    `model`: a training trial's model.zip, sent by the driver (the worker may be on another node)."""
     from orchestrator.backends.ray import in_worker_setup
 
-    path = recording_path(ctx, row["trial_id"])
     meta = {k: row[k] for k in ("trial_id", "study", "objective", "kp", "kd", "letter", "algo", "seed") if row.get(k) is not None}
     meta["sweep"] = spec.name
-    if spec.kind == "pd_tuning":
-        from sila_core.control.pd_tuning import control_error
+    staging = Path(tempfile.mkdtemp(prefix=f"sila-{row['trial_id']}-"))
+    try:
+        if spec.kind == "pd_tuning":
+            from sila_core.control.pd_tuning import control_error
 
-        assert spec.pd_tuning is not None
-        _, result = control_error(row["kp"], row["kd"], spec.pd_tuning.motion_seed, spec.pd_tuning.steps)
-    elif row.get("algo") == RETARGETING:
-        from sila_core.evaluation import evaluate_retargeting
+            assert spec.pd_tuning is not None
+            _, result = control_error(row["kp"], row["kd"], spec.pd_tuning.motion_seed, spec.pd_tuning.steps)
+        elif row.get("algo") == RETARGETING:
+            from sila_core.evaluation import evaluate_retargeting
 
-        assert spec.grid is not None
-        result = evaluate_retargeting(resolve_motion(row["motion"], spec.base_dir), spec.grid.eval_steps)
-    else:
-        in_worker_setup(uses_torch=True)
-        from sila_core.learning import evaluate_policy
+            assert spec.grid is not None
+            result = evaluate_retargeting(trial_motion(row["motion"], spec, ctx), spec.grid.eval_steps)
+        else:
+            in_worker_setup(uses_torch=True)
+            from sila_core.learning import evaluate_policy
 
-        result = evaluate_policy(row["model_path"], resolve_motion(row["motion"], spec.base_dir))
-    return str(write_recording(result, path, meta))
-
-
-def validate_motions(spec: SweepSpec) -> None:
-    """Load every motion the sweep names once in the driver, so a missing file fails before Ray starts."""
-    if spec.hyperparameter is not None:
-        resolve_motion(spec.hyperparameter.motion, spec.base_dir)
-    if spec.grid is not None:
-        for letter in spec.grid.letters:
-            resolve_motion(grid_motion_ref(spec.grid, letter, spec.base_dir), spec.base_dir)
+            if model is None:
+                raise ConfigError(f"trial {row['trial_id']}: no model to record")
+            model_file = staging / "model.zip"
+            model_file.write_bytes(model)
+            result = evaluate_policy(model_file, trial_motion(row["motion"], spec, ctx))
+            model_file.unlink()
+        write_recording(result, staging / recording_path(row["trial_id"]), meta)
+        return _collect_artifacts(staging)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def validate_training(spec: SweepSpec) -> None:
