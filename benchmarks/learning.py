@@ -58,6 +58,13 @@ def _arrow_table(rows: list[dict]) -> pa.Table:
     return pa.Table.from_pylist([{k: r.get(k) for k in names} for r in rows])
 
 
+def motion_file(folder: Path, letter: str) -> Path:
+    """<letter>.txt (the authors' DeepMimic files), else <letter>.parquet (SiLa's, e.g.
+    --motion-dir sila_core/motion/shipped)."""
+    txt = folder / f"{letter}.txt"
+    return txt if txt.is_file() or not (folder / f"{letter}.parquet").is_file() else folder / f"{letter}.parquet"
+
+
 def first_reaching(curve: list[CurvePoint], level: float) -> CurvePoint | None:
     # Step 0 is the untrained policy: it never counts as reaching a level (the "untrained" column
     # gives its score), so the steps and seconds are those of learning.
@@ -96,7 +103,7 @@ def run_folder(args: argparse.Namespace, letter: str, algo: str, seed: int) -> P
 
 def run_one(letter: str, algo: str, seed: int, retarget: float, args: argparse.Namespace) -> tuple[dict, list[dict]]:
     budget = args.minutes * 60.0
-    motion = load_motion(args.motion_dir / f"{letter}.txt")
+    motion = load_motion(motion_file(args.motion_dir, letter))
     config = run_config(algo, seed, args)
     # Stop at the first evaluation past the wall-clock budget.
     result = train(config, motion, run_folder(args, letter, algo, seed),
@@ -231,7 +238,7 @@ def main() -> None:
     runs: list[dict] = []
     curves: list[dict] = []
     t0 = time.perf_counter()
-    retargets = {L: evaluate_retargeting(load_motion(args.motion_dir / f"{L}.txt"), env_config=controller_env(args)).total
+    retargets = {L: evaluate_retargeting(load_motion(motion_file(args.motion_dir, L)), env_config=controller_env(args)).total
                  for L in args.letters}
     all_jobs = [(L, algo, seed) for L in args.letters for algo in args.algos for seed in args.seeds]
     if args.resume:
@@ -266,7 +273,7 @@ def lookahead_scores(motion_dir: Path, letters: list[str], env_config: EnvConfig
     """The one-step lookahead controller's score per letter (sila_core.evaluation.LookaheadController):
     a reference for how much of retargeting's gap a reactive correction with a perfect one-step
     model removes. Letters whose motion file is missing are left out."""
-    paths = {L: motion_dir / f"{L}.txt" for L in dict.fromkeys(letters)}
+    paths = {L: motion_file(motion_dir, L) for L in dict.fromkeys(letters)}
     return {L: evaluate_lookahead(load_motion(p), env_config=env_config).total for L, p in paths.items() if p.is_file()}
 
 

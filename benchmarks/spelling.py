@@ -7,8 +7,8 @@
 
 For each word (sila_core.motion.wordlist.HELD_OUT, never used for training), rate and controller
 it composes the word, runs the simulated hand over the word's whole duration, and reports the score
-per 2000 steps (mean reward per step x 2000), the letters read right at their holds and the
-character error rate. Everything is deterministic: a rerun gives the same table.
+per 2000 steps (mean reward per step x 2000), the letters read right at their holds, the
+character error rate, and the deepest the hand pressed into itself (self-collision on). Everything is deterministic: a rerun gives the same table.
 
 Writes OUT/spelling_words.parquet (one row per word, rate and controller), OUT/spelling.csv (the
 summary) and OUT/spelling.png (score and error rate against rate, one line per controller).
@@ -47,7 +47,8 @@ def score_word(word: str, rate: float, controller: str, policy: str | None, dist
     return {"word": word, "rate": rate, "controller": controller, "steps": result.evaluation.steps,
             "score_per_2000": result.score_per_2000, "letters": len(result.letters),
             "letters_correct": result.letters_correct, "cer": result.character_error_rate,
-            "read": result.read_text}
+            "read": result.read_text,
+            "deepest_contact_mm": 1e3 * float(result.evaluation.trace.penetration.max())}
 
 
 def summarise(rows: list[dict]) -> list[dict]:
@@ -63,6 +64,10 @@ def summarise(rows: list[dict]) -> list[dict]:
                 "score_min": min(r["score_per_2000"] for r in sel),
                 "letter_accuracy": sum(r["letters_correct"] for r in sel) / sum(r["letters"] for r in sel),
                 "cer_mean": statistics.fmean(r["cer"] for r in sel),
+                # How far the hand pressed into itself (self-collision on): the deepest over the words,
+                # and the fraction of words beyond the 0.5 mm tolerance of the shapes.
+                "deepest_contact_mm": max(r["deepest_contact_mm"] for r in sel),
+                "words_over_tolerance": sum(r["deepest_contact_mm"] > 0.5 for r in sel) / len(sel),
             })
     return out
 
@@ -126,11 +131,13 @@ def main() -> None:
     plot(summary, args.out / "spelling.png")
     print(f"{len(words)} held-out words; score per 2000 steps; letters read right ({args.distance} read-out); "
           "character error rate\n")
-    print("| controller | letters/s | score mean | score min | letters read right | CER |")
-    print("|---|---|---|---|---|---|")
+    print("| controller | letters/s | score mean | score min | letters read right | CER | deepest contact (mm) | "
+          "words > 0.5 mm |")
+    print("|---|---|---|---|---|---|---|---|")
     for s in summary:
         print(f"| {s['controller']} | {s['rate']:g} | {s['score_mean']:.1f} | {s['score_min']:.1f} | "
-              f"{100 * s['letter_accuracy']:.1f}% | {s['cer_mean']:.3f} |")
+              f"{100 * s['letter_accuracy']:.1f}% | {s['cer_mean']:.3f} | {s['deepest_contact_mm']:.2f} | "
+              f"{100 * s['words_over_tolerance']:.0f}% |")
     for other in [c for c in controllers if c != "retargeting"]:
         frac = beats(rows, other, "retargeting")
         if frac:
