@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from sila_core.errors import ConfigError
+from sila_core.errors import shown as _shown
 
 MAX_BYTES = 256 * 1024  # the largest shipped spec is about 2 KB
 MAX_NODES = 20_000  # scalars, lists and mappings after alias expansion
@@ -27,15 +28,7 @@ MAX_SHOWN = 60
 
 def shown(value: Any, limit: int = MAX_SHOWN) -> str:
     """repr(value) cut to `limit` characters, for error messages about untrusted input."""
-    if isinstance(value, str) and len(value) > 4 * limit:
-        value = value[: 4 * limit]  # never build the repr of a huge string
-    if isinstance(value, int) and value.bit_length() > 4 * limit:
-        return f"an integer of about {int(value.bit_length() * 0.30103)} digits"  # repr would refuse or crawl
-    try:
-        text = repr(value)
-    except (ValueError, RecursionError):
-        return f"a {type(value).__name__}"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    return _shown(value, limit)
 
 
 class _BoundedLoader(yaml.SafeLoader):

@@ -11,6 +11,19 @@ class SiLaError(Exception):
     """Base of every error SiLa raises on bad input. Its message is one line."""
 
 
+def shown(value: Any, limit: int = 80) -> str:
+    """repr(value) cut to `limit` characters, for error messages about untrusted input."""
+    if isinstance(value, str) and len(value) > 4 * limit:
+        value = value[: 4 * limit]  # never build the repr of a huge string
+    if isinstance(value, int) and value.bit_length() > 4 * limit:
+        return f"an integer of about {int(value.bit_length() * 0.30103)} digits"  # repr would refuse or crawl
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):
+        return f"a {type(value).__name__}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 class ConfigError(SiLaError, ValueError):
     """A config value or key is invalid."""
 
