@@ -1,12 +1,11 @@
-"""The orchestrator's input boundary: every user-supplied file and number is checked here, once,
-so that a bad one is a one-line SiLaError naming it and what was expected, never a traceback.
+"""The orchestrator's input boundary: every user-supplied file and number is checked before any
+work starts, so that a bad one is a one-line SiLaError naming it and what was expected, never a
+traceback.
 
-- Motion files: sila_core's readers raise MotionError for what they foresee; anything else a
-  damaged or foreign file provokes in the libraries below them (pyarrow, numpy, json: a string
-  joint column, a 5000-digit number, 200k nested brackets) is caught here and reported under the
-  file's path, which is also what every error names (not the motion's embedded source text).
-- Frame durations outside [MIN_FRAME_S, MAX_FRAME_S]: 1e-300 s passes "positive" but makes every
-  score NaN.
+
+- Motion files: sila_core's readers (load_motion) raise MotionError naming the file for anything
+  a damaged or foreign file holds (a string joint column, a 5000-digit number, 200k nested
+  brackets, a frame duration outside [MIN_FRAME_S, MAX_FRAME_S]); here they are read once, up front.
 - SB3 hyperparameters: ranges SB3 itself needs (it asserts n_steps > 1 mid-setup) or that make
   training meaningless (gamma inf, clip_range -1, SAC ent_coef -1), checked by key before any
   folder is made.
@@ -26,13 +25,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from orchestrator.safe_yaml import shown
-from sila_core.errors import ConfigError, MotionError, PolicyError, SiLaError
+from sila_core.errors import ConfigError, PolicyError, SiLaError
+from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S, check_motion
 
 if TYPE_CHECKING:
     from sila_core.evaluation import EvaluationResult
 
-MIN_FRAME_S = 1e-4  # 10 kHz: far beyond any camera
-MAX_FRAME_S = 60.0
+__all__ = [
+    "GAIN_MAX", "MAX_FRAME_S", "MIN_FRAME_S", "SB3_RANGES", "SEED_MAX", "STEPS_MAX", "check_creatable", "check_motion",
+    "check_policy", "check_sb3_params", "check_sb3_value", "check_score", "load_motion_file", "number",
+    "removed_on_error",
+]
+
 SEED_MAX = 2**32 - 1  # numpy's and SB3's seeds are 32-bit
 GAIN_MAX = 1e4  # PD gains: the paper sweeps up to 100
 STEPS_MAX = 10**9
@@ -40,83 +44,12 @@ STEPS_MAX = 10**9
 
 # ---- motions -------------------------------------------------------------------------------------
 def load_motion_file(path: str | Path) -> Any:
-    """sila_core.motion.load_motion, with every failure a MotionError naming `path`."""
+    """sila_core.motion.load_motion: a ReferenceMotion, or a MotionError naming `path`."""
     from sila_core.motion import load_motion
 
-    path = Path(path)
-    label = str(path)
-    _check_parquet_columns(path)
-    try:
-        motion = load_motion(path)
-    except MotionError as exc:
-        raise MotionError(_under_path(str(exc), path)) from None
-    except SiLaError:
-        raise
-    except RecursionError:
-        raise MotionError(f"{label}: nested too deeply, expected a SiLa Parquet motion or DeepMimic JSON") from None
-    except (ValueError, TypeError, KeyError, IndexError, OverflowError, AttributeError, UnicodeError, OSError,
-            MemoryError) as exc:
-        raise MotionError(f"{label}: cannot be read as a motion ({type(exc).__name__}: "
-                          f"{shown(str(exc).strip().splitlines()[0] if str(exc).strip() else '')[1:-1]}), "
-                          "expected a SiLa Parquet motion or DeepMimic JSON") from None
-    except Exception as exc:  # pyarrow's own kinds (ArrowInvalid, ArrowTypeError, ...)
-        if type(exc).__module__.startswith("pyarrow"):
-            raise MotionError(f"{label}: cannot be read as a motion ({type(exc).__name__}), "
-                              "expected a SiLa Parquet motion") from None
-        raise
-    check_motion(motion, label)
+    motion = load_motion(path)
+    check_motion(motion, str(path))
     return motion
-
-
-def _check_parquet_columns(path: Path) -> None:
-    """A Parquet motion's time and joint columns must hold numbers (a bool or text column would be
-    read as 0/1 or fail deep in numpy)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from sila_core.model.hand import JOINT_NAMES
-
-    try:
-        if not path.is_file():
-            return  # absent or a folder: load_motion says so
-        with path.open("rb") as fh:
-            if fh.read(4) != b"PAR1":
-                return  # not Parquet: load_motion says so
-        schema = pq.read_schema(path)
-    except (OSError, pa.ArrowException):
-        return  # unreadable: load_motion says so
-    for name in ("time", *JOINT_NAMES):
-        if name in schema.names:
-            tp = schema.field(name).type
-            if not (pa.types.is_floating(tp) or pa.types.is_integer(tp)):
-                raise MotionError(f"{path}: column {name} holds {tp}, expected numbers (radians; seconds for time)")
-
-
-def _under_path(msg: str, path: Path) -> str:
-    """The message with the file's path in front. ReferenceMotion names itself by its embedded
-    source text: for a user's edited copy of a shipped motion that is the original's description,
-    not the file that holds the problem, so that label is replaced by the path."""
-    label = str(path)
-    if msg.startswith(f"{label}: "):
-        return msg
-    try:
-        import pyarrow.parquet as pq
-
-        meta = pq.read_schema(path).metadata or {}
-        embedded = [meta[k].decode(errors="replace") for k in (b"sila.source", b"sila.name") if k in meta]
-    except Exception:  # not Parquet, or unreadable: nothing embedded to strip
-        embedded = []
-    for text in embedded:
-        if text and msg.startswith(f"{text}: "):
-            return f"{label}: {msg[len(text) + 2:]}"
-    return f"{label}: {msg}"
-
-
-def check_motion(motion: Any, label: str) -> None:
-    fd = motion.frame_duration
-    if not (MIN_FRAME_S <= fd <= MAX_FRAME_S):
-        raise MotionError(f"{label}: frame duration {fd:.3g} s, expected {MIN_FRAME_S:g} to {MAX_FRAME_S:g} s "
-                          f"(a frame rate of {1 / MAX_FRAME_S:.3g} to {1 / MIN_FRAME_S:g} fps)")
 
 
 # ---- scores --------------------------------------------------------------------------------------

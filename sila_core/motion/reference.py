@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,13 +22,33 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from sila_core.errors import MotionError
+from sila_core.errors import MotionError, shown
 from sila_core.model.hand import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, NUM_JOINTS
 from sila_core.util.io import atomic_write
 
 # Angles beyond this cannot be joint angles at all (not a small excursion past a limit).
 MAX_ABS_ANGLE = math.pi
 DEEPMIMIC_FRAME_WIDTH = 1 + 3 + 4 + NUM_JOINTS  # duration, root xyz, root quat wxyz, 15 angles
+# Frame durations a motion may have. 1e-300 s passes "positive" but makes every score NaN; 10 kHz
+# is far beyond any camera, and a minute a frame is no motion to imitate.
+MIN_FRAME_S = 1e-4
+MAX_FRAME_S = 60.0
+
+
+def check_frame_duration(value: object, label: str) -> None:
+    """Raise MotionError unless `value` is a number of seconds in [MIN_FRAME_S, MAX_FRAME_S]."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise MotionError(f"{label}: frame duration {shown(value)}, expected a number of seconds "
+                          f"({MIN_FRAME_S:g} to {MAX_FRAME_S:g})")
+    fd = float(value)
+    if not (MIN_FRAME_S <= fd <= MAX_FRAME_S):  # also refuses NaN
+        raise MotionError(f"{label}: frame duration {fd:.3g} s, expected {MIN_FRAME_S:g} to {MAX_FRAME_S:g} s "
+                          f"(a frame rate of {1 / MAX_FRAME_S:.3g} to {1 / MIN_FRAME_S:g} fps)")
+
+
+def check_motion(motion: ReferenceMotion, label: str) -> None:
+    """Raise MotionError unless `motion`'s frame duration is in [MIN_FRAME_S, MAX_FRAME_S]."""
+    check_frame_duration(motion.frame_duration, label)
 
 
 class ClippedAnglesWarning(UserWarning):
@@ -59,8 +81,7 @@ class ReferenceMotion:
             raise MotionError(
                 f"{label}: angle {worst:.3f} is beyond +/-pi, expected joint angles in radians within [0, 2]"
             )
-        if not (math.isfinite(self.frame_duration) and self.frame_duration > 0):
-            raise MotionError(f"{label}: frame duration {self.frame_duration} is not a positive number of seconds")
+        check_frame_duration(self.frame_duration, label)
         outside = (angles < JOINT_LOWER) | (angles > JOINT_UPPER)
         if np.any(outside):
             warnings.warn(
@@ -172,6 +193,8 @@ def check_writable(path: Path) -> None:
 
 def load_parquet(path: str | Path) -> ReferenceMotion:
     path = Path(path)
+    if path.is_dir():  # pyarrow would read a folder as a dataset of its files
+        raise MotionError(f"{path}: is a folder, expected a SiLa Parquet motion file")
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as exc:
@@ -179,35 +202,69 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
     missing = [c for c in ("time", *JOINT_NAMES) if c not in table.column_names]
     if missing:
         raise MotionError(f"{path}: missing column(s) {', '.join(missing)}, expected time and the 15 joint columns")
-    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+    for name in ("time", *JOINT_NAMES):
+        # A bool column would read as 0/1 radians; text or lists fail deep in numpy. (A column
+        # given twice never gets here: pyarrow refuses to read the file.)
+        tp = table.schema.field(name).type
+        if not (pa.types.is_floating(tp) or pa.types.is_integer(tp)):
+            raise MotionError(f"{path}: column {name} holds {tp}, expected numbers (radians; seconds for time)")
+    # Metadata is bytes: a foreign or damaged file's need not be UTF-8.
+    meta = {k.decode(errors="replace"): v.decode(errors="replace") for k, v in (table.schema.metadata or {}).items()}
     angles = np.column_stack([table.column(n).to_numpy(zero_copy_only=False).astype(np.float64) for n in JOINT_NAMES])
     times = table.column("time").to_numpy(zero_copy_only=False).astype(np.float64)
     if "sila.frame_duration" in meta:
-        frame_duration = float(meta["sila.frame_duration"])
+        try:
+            frame_duration = float(meta["sila.frame_duration"])
+        except ValueError:
+            raise MotionError(f"{path}: sila.frame_duration {shown(meta['sila.frame_duration'])}, "
+                              "expected a number of seconds") from None
     elif len(times) >= 2:
         frame_duration = float(np.median(np.diff(times)))
     else:
         raise MotionError(f"{path}: cannot tell the frame duration, expected at least 2 frames")
     extra = {k[len("sila.meta.") :]: v for k, v in meta.items() if k.startswith("sila.meta.")}
-    return ReferenceMotion(
-        name=meta.get("sila.name", path.stem),
+    name = meta.get("sila.name", path.stem)
+    source = meta.get("sila.source", str(path))
+    return _named_by_path(path, name, source, lambda: ReferenceMotion(
+        name=name,
         angles=angles,
         frame_duration=frame_duration,
         loop=meta.get("sila.loop", "wrap") != "none",
-        source=meta.get("sila.source", str(path)),
+        source=source,
         metadata=extra,
-    )
+    ))
+
+
+def _named_by_path(path: Path, name: str, source: str, build: Callable[[], ReferenceMotion]) -> ReferenceMotion:
+    """`build()`, with a MotionError's label replaced by the file's path. ReferenceMotion names
+    itself by its source text, which for a user's edited copy of a shipped motion describes the
+    original, not the file that holds the problem."""
+    try:
+        return build()
+    except MotionError as exc:
+        label, msg = source or name or "motion", str(exc)
+        if msg.startswith(f"{label}: ") and label != str(path):
+            msg = f"{path}: {msg[len(label) + 2:]}"
+        elif not msg.startswith(f"{path}: "):
+            msg = f"{path}: {msg}"
+        raise MotionError(msg) from None
 
 
 def load_deepmimic(path: str | Path, name: str | None = None) -> ReferenceMotion:
     """Load the DeepMimic JSON the paper's authors published (23 numbers a frame)."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text())
+        doc = json.loads(path.read_text(encoding="utf-8"))  # JSON is UTF-8 whatever the locale
     except UnicodeDecodeError:
         raise MotionError(f"{path}: not text, expected DeepMimic JSON") from None
     except json.JSONDecodeError as exc:
         raise MotionError(f"{path}: malformed JSON at line {exc.lineno} column {exc.colno}, expected DeepMimic JSON") from None
+    except RecursionError:
+        raise MotionError(f"{path}: nested too deeply, expected DeepMimic JSON") from None
+    except ValueError:  # json refuses integers longer than Python's int-digits limit
+        raise MotionError(f"{path}: a number with too many digits, expected DeepMimic JSON numbers") from None
+    except OSError as exc:
+        raise MotionError(f"{path}: cannot be read ({exc.strerror or type(exc).__name__})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("Frames"), list):
         raise MotionError(f'{path}: no "Frames" list, expected DeepMimic JSON {{"Loop": ..., "Frames": [[...], ...]}}')
     frames = doc["Frames"]
@@ -218,34 +275,42 @@ def load_deepmimic(path: str | Path, name: str | None = None) -> ReferenceMotion
                 f"{path}: frame {i} has {n} values, expected {DEEPMIMIC_FRAME_WIDTH} "
                 f"(duration, root xyz, root quaternion, {NUM_JOINTS} angles)"
             )
-    try:
-        data = np.array(frames, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise MotionError(f"{path}: frames hold non-numeric values, expected numbers") from None
+        for j, v in enumerate(fr):
+            # true/false would read as 1/0; an integer of 400 digits overflows float64.
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (isinstance(v, int) and abs(v) > 1e308):
+                raise MotionError(f"{path}: frame {i} value {j} is non-numeric or out of range ({shown(v, 40)}), "
+                                  "expected numbers")
+    data = np.array(frames, dtype=np.float64)
     if data.shape[0] < 2:
         raise MotionError(f"{path}: {data.shape[0]} frame(s), expected at least 2")
+    if not np.all(np.isfinite(data)):
+        i, j = (int(k[0]) for k in np.nonzero(~np.isfinite(data)))
+        raise MotionError(f"{path}: frame {i} value {j} is NaN or inf (or too big for a float64), expected finite numbers")
     durations = data[:, 0]
-    if not np.all(np.isfinite(durations)) or np.any(durations[:-1] <= 0):
+    if np.any(durations[:-1] <= 0):
         raise MotionError(f"{path}: frame durations must be positive seconds")
-    return ReferenceMotion(
+    return _named_by_path(path, name or path.stem, str(path), lambda: ReferenceMotion(
         name=name or path.stem,
         angles=data[:, 8:],
         frame_duration=float(np.median(durations[:-1])),
         loop=str(doc.get("Loop", "wrap")).lower() == "wrap",
         source=str(path),
         metadata={"format": "deepmimic"},
-    )
+    ))
 
 
 def load_motion(path: str | Path) -> ReferenceMotion:
     """Load a motion: Parquet (SiLa's format) or DeepMimic JSON (.json or .txt)."""
     path = Path(path)
-    if not path.exists():
-        raise MotionError(f"{path}: no such file, expected a motion (.parquet, or DeepMimic .json/.txt)")
-    if path.is_dir():
-        raise MotionError(f"{path}: is a folder, expected a motion file")
-    with path.open("rb") as fh:
-        head = fh.read(4)
+    try:
+        if not path.exists():
+            raise MotionError(f"{path}: no such file, expected a motion (.parquet, or DeepMimic .json/.txt)")
+        if path.is_dir():
+            raise MotionError(f"{path}: is a folder, expected a motion file")
+        with path.open("rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:  # unreadable, or a name the OS refuses (too long)
+        raise MotionError(f"{path}: cannot be read ({exc.strerror or type(exc).__name__}), expected a motion file") from None
     if head == b"PAR1" or path.suffix.lower() == ".parquet":
         return load_parquet(path)
     return load_deepmimic(path)

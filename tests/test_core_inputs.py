@@ -1,0 +1,157 @@
+"""Bad input straight into sila_core: its readers and configs raise a one-line SiLaError subclass
+naming the file or key and what was expected, with no orchestrator in between."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from sila_core.errors import MotionError, SiLaError
+from sila_core.motion import ReferenceMotion, load_deepmimic, load_motion, load_parquet, shipped_motion_path
+from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S
+
+SHIPPED_A = shipped_motion_path("A")
+FRAME = [0.03, 0, 0.9, 0, 1, 0, 0, 0] + [0.5] * 15
+
+
+def _one_line(exc: SiLaError, *words: str, limit: int = 400) -> str:
+    msg = str(exc)
+    assert "\n" not in msg and len(msg) < limit, msg
+    for w in words:
+        assert w in msg, (w, msg)
+    return msg
+
+
+# ---- Parquet -------------------------------------------------------------------------------------
+def _parquet(tmp_path: Path, column: str | None = None, values: Callable[[int], pa.Array] | None = None,
+             meta: dict[bytes, bytes] | None = None, table: pa.Table | None = None) -> Path:
+    t = pq.read_table(SHIPPED_A) if table is None else table
+    m = dict(pq.read_table(SHIPPED_A).schema.metadata)
+    if column is not None and values is not None:
+        t = t.set_column(t.column_names.index(column), column, values(len(t)))
+    path = tmp_path / "m.parquet"
+    pq.write_table(t.replace_schema_metadata({**m, **(meta or {})}), path)
+    return path
+
+
+@pytest.mark.parametrize(("column", "values", "holds"), [
+    ("index_pip", lambda n: pa.array([f"x{i}" for i in range(n)]), "string"),
+    ("index_pip", lambda n: pa.array([[1.0, 2.0]] * n), "list"),
+    ("thumb_mcp", lambda n: pa.array([True] * n), "bool"),
+    ("time", lambda n: pa.array(["t"] * n), "string"),
+])
+def test_parquet_columns_that_are_not_numbers(tmp_path: Path, column: str, values, holds: str) -> None:
+    path = _parquet(tmp_path, column, values)
+    with pytest.raises(MotionError) as err:
+        load_parquet(path)
+    msg = _one_line(err.value, f"column {column} holds {holds}", "expected numbers")
+    assert msg.startswith(f"{path}: ")
+
+
+def test_a_parquet_column_given_twice(tmp_path: Path) -> None:
+    t = pq.read_table(SHIPPED_A)
+    path = _parquet(tmp_path, table=t.append_column("index_pip", t.column("index_pip")))
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    assert _one_line(err.value, "not a readable Parquet file").startswith(f"{path}: ")  # pyarrow refuses it
+
+
+@pytest.mark.parametrize(("value", "words"), [
+    (b"fast", ["sila.frame_duration 'fast'", "expected a number of seconds"]),
+    (b"", ["sila.frame_duration ''"]),
+    (b"1e-300", ["frame duration 1e-300 s", "expected 0.0001 to 60 s"]),
+    (b"nan", ["frame duration nan s"]),
+    (b"inf", ["frame duration inf s"]),
+    (b"-0.03", ["frame duration -0.03 s"]),
+    (b"1e300", ["frame duration 1e+300 s"]),
+])
+def test_parquet_frame_durations(tmp_path: Path, value: bytes, words: list[str]) -> None:
+    path = _parquet(tmp_path, meta={b"sila.frame_duration": value})
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    assert _one_line(err.value, *words).startswith(f"{path}: ")
+
+
+def test_an_edited_copy_of_a_shipped_motion_is_named_by_its_own_path(tmp_path: Path) -> None:
+    def with_nan(n: int) -> pa.Array:
+        values = pq.read_table(SHIPPED_A).column("index_pip").to_numpy().copy()
+        values[2] = np.nan
+        return pa.array(values)
+
+    path = _parquet(tmp_path, "index_pip", with_nan)
+    with pytest.raises(MotionError) as err:
+        load_parquet(path)
+    assert str(err.value).startswith(f"{path}: 1 angle value(s) are NaN")
+    assert "sila_core.motion.letters" not in str(err.value)  # the original's embedded source text
+
+
+def test_parquet_metadata_that_is_not_utf8_still_loads(tmp_path: Path) -> None:
+    path = _parquet(tmp_path, meta={b"sila.name": b"\xff\xfe\x00"})
+    assert load_parquet(path).num_frames == pq.read_table(SHIPPED_A).num_rows
+
+
+def test_a_folder_or_an_unreadable_name(tmp_path: Path) -> None:
+    for call in (load_parquet, load_motion):
+        with pytest.raises(MotionError) as err:
+            call(tmp_path)
+        _one_line(err.value, str(tmp_path), "is a folder")
+    with pytest.raises(MotionError) as err:
+        load_motion(tmp_path / ("x" * 300))  # longer than a file name may be
+    _one_line(err.value, "cannot be read (File name too long)", limit=800)
+
+
+# ---- DeepMimic JSON ------------------------------------------------------------------------------
+def _json(tmp_path: Path, text: str | bytes) -> Path:
+    path = tmp_path / "m.json"
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text)
+    return path
+
+
+def _frames(*frames: list) -> str:
+    return json.dumps({"Loop": "wrap", "Frames": list(frames)})
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    (_frames(FRAME, FRAME).replace("0.9", "9" * 5000, 1), ["too many digits"]),  # Python's int-digits limit
+    (_frames(FRAME, FRAME).replace("0.9", "9" * 400, 1), ["frame 0 value 2", "out of range"]),  # overflows a float
+    (_frames(FRAME, FRAME).replace("0.9", "9" * 400 + ".5", 1), ["frame 0 value 2", "NaN or inf"]),  # reads as inf
+    (_frames(FRAME, FRAME).replace("0.9", "1e400", 1), ["frame 0 value 2", "NaN or inf"]),
+    (_frames(FRAME[:-1] + [1e400], FRAME), ["frame 0 value 22", "NaN or inf"]),
+    ("[" * 200_000 + "]" * 200_000, ["nested too deeply"]),
+    ('{"Frames": ' + "[" * 100_000 + "]" * 100_000 + "}", ["nested too deeply"]),
+    (_frames(FRAME[:-1] + [True], FRAME), ["frame 0 value 22", "non-numeric", "True"]),
+    (_frames(FRAME[:-1] + [None], FRAME), ["frame 0 value 22", "non-numeric"]),
+    (_frames(FRAME[:-1] + [[0.5]], FRAME), ["frame 0 value 22", "non-numeric"]),
+    (_frames([1e-300] + FRAME[1:], [1e-300] + FRAME[1:]), ["frame duration 1e-300 s", "expected 0.0001 to 60 s"]),
+    (_frames([-1.0] + FRAME[1:], FRAME, FRAME), ["frame durations must be positive"]),
+    (b"\xff\xfe\x00garbage", ["not text"]),
+])
+def test_deepmimic_damage(tmp_path: Path, text: str | bytes, words: list[str]) -> None:
+    path = _json(tmp_path, text)
+    for call in (load_deepmimic, load_motion):
+        with pytest.raises(MotionError) as err:
+            call(path)
+        assert _one_line(err.value, *words).startswith(f"{path}: ")
+
+
+# ---- ReferenceMotion -----------------------------------------------------------------------------
+@pytest.mark.parametrize("duration", [1e-300, 0.0, -1.0, float("nan"), float("inf"), MAX_FRAME_S * 1.01,
+                                      MIN_FRAME_S * 0.99, "0.03", True, None, [0.03]])
+def test_reference_motion_refuses_frame_durations_outside_the_range(duration) -> None:
+    with pytest.raises(MotionError) as err:
+        ReferenceMotion("m", np.full((3, 15), 1.0), duration, source="my source")
+    _one_line(err.value, "my source: frame duration", "expected")
+
+
+@pytest.mark.parametrize("duration", [MIN_FRAME_S, 1 / 240, 1.0, MAX_FRAME_S, np.float32(0.03), 1])
+def test_reference_motion_accepts_the_range_ends(duration) -> None:
+    assert ReferenceMotion("m", np.full((3, 15), 1.0), duration).frame_duration == pytest.approx(float(duration))
