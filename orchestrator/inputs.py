@@ -6,9 +6,8 @@ traceback.
 - Motion files: sila_core's readers (load_motion) raise MotionError naming the file for anything
   a damaged or foreign file holds (a string joint column, a 5000-digit number, 200k nested
   brackets, a frame duration outside [MIN_FRAME_S, MAX_FRAME_S]); here they are read once, up front.
-- SB3 hyperparameters: ranges SB3 itself needs (it asserts n_steps > 1 mid-setup) or that make
-  training meaningless (gamma inf, clip_range -1, SAC ent_coef -1), checked by key before any
-  folder is made.
+- SB3 hyperparameters: sila_core.learning.sb3_ranges, checked by key before any folder is made,
+  under the name the user wrote (`train.algo_params.gamma`, `--set gamma`).
 - Numbers on the command line: finite and in range (argparse types).
 - Scores: an evaluation whose total or a term is not finite is an error, never a result.
 """
@@ -19,13 +18,14 @@ import argparse
 import math
 import os
 import shutil
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from orchestrator.safe_yaml import shown
 from sila_core.errors import ConfigError, PolicyError, SiLaError
+from sila_core.learning.sb3_ranges import SB3_RANGES, check_sb3_params, check_sb3_value
 from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S, check_motion
 
 if TYPE_CHECKING:
@@ -73,79 +73,6 @@ def check_policy(path: str | Path) -> None:
     except Exception as exc:  # zipfile, zlib, json and torch raise many kinds on a damaged zip
         raise PolicyError(f"{path}: not a readable policy ({type(exc).__name__}), expected an SB3 policy .zip "
                           "written by `sila-orchestrate train`") from None
-
-
-# ---- SB3 hyperparameters -------------------------------------------------------------------------
-# key -> (type, low, low_inclusive, high). Types: float accepts ints; int refuses floats.
-SB3_RANGES: dict[str, tuple[type, float, bool, float]] = {
-    "learning_rate": (float, 0.0, False, 1.0),
-    "learning_rate_final": (float, 0.0, False, 1.0),
-    "n_steps": (int, 2, True, 10**7),
-    "batch_size": (int, 2, True, 10**7),
-    "n_epochs": (int, 1, True, 10**4),
-    "gamma": (float, 0.0, True, 1.0),
-    "gae_lambda": (float, 0.0, True, 1.0),
-    "clip_range": (float, 0.0, False, 10.0),
-    "clip_range_vf": (float, 0.0, False, 1e6),
-    "ent_coef": (float, 0.0, True, 10.0),
-    "vf_coef": (float, 0.0, True, 1e3),
-    "max_grad_norm": (float, 0.0, False, 1e6),
-    "target_kl": (float, 0.0, False, 1e3),
-    "tau": (float, 0.0, False, 1.0),
-    "train_freq": (int, 1, True, 10**7),
-    "gradient_steps": (int, 1, True, 10**6),
-    "learning_starts": (int, 0, True, 10**9),
-    "buffer_size": (int, 1, True, 10**8),
-    "target_update_interval": (int, 1, True, 10**7),
-    "sde_sample_freq": (int, -1, True, 10**7),
-    "log_std_init": (float, -20.0, True, 5.0),
-    "weight_decay": (float, 0.0, True, 1.0),
-    "action_init_gain": (float, 0.0, True, 100.0),
-    "actor_delay_updates": (int, 1, True, 10**4),
-    "actor_lr_scale": (float, 0.0, False, 1e3),
-    "learning_rate_anneal_steps": (int, 1, True, 10**10),
-    "stats_window_size": (int, 1, True, 10**6),
-}
-
-
-def _auto_ent_coef(value: Any) -> bool:
-    """SAC's ent_coef may be "auto" or "auto_<initial>" with a positive initial value."""
-    if not isinstance(value, str):
-        return False
-    if value == "auto":
-        return True
-    head, _, init = value.partition("_")
-    try:
-        return head == "auto" and 0 < float(init) < 1e3
-    except ValueError:
-        return False
-
-
-def check_sb3_value(key: str, value: Any, where: str, algo: str | None = None) -> None:
-    """Raise ConfigError unless `value` is in the range SB3 (and sense) needs for `key`."""
-    if key not in SB3_RANGES or value is None:
-        return
-    if key == "ent_coef" and algo != "ppo" and _auto_ent_coef(value):
-        return
-    if key == "gradient_steps" and value == -1:  # SB3: as many gradient steps as env steps
-        return
-    tp, low, low_inclusive, high = SB3_RANGES[key]
-    ok_type = isinstance(value, int) if tp is int else isinstance(value, (int, float))
-    if isinstance(value, bool) or not ok_type or (tp is float and not math.isfinite(value)):
-        what = "an integer" if tp is int else "a finite number"
-        extra = ' (or "auto" for SAC)' if key == "ent_coef" else ""
-        raise ConfigError(f"{where}: {shown(value)}, expected {what}{extra} in {_interval(low, low_inclusive, high)}")
-    if (value < low if low_inclusive else value <= low) or value > high:
-        raise ConfigError(f"{where}: {shown(value)}, expected a value in {_interval(low, low_inclusive, high)}")
-
-
-def _interval(low: float, inclusive: bool, high: float) -> str:
-    return f"{'[' if inclusive else '('}{low:g}, {high:g}]"
-
-
-def check_sb3_params(params: Mapping[str, Any], where: str, algo: str | None = None) -> None:
-    for key, value in params.items():
-        check_sb3_value(key, value, f"{where}.{key}", algo)
 
 
 # ---- command-line numbers ------------------------------------------------------------------------

@@ -12,7 +12,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from sila_core.errors import MotionError, SiLaError
+from sila_core.errors import ConfigError, MotionError, SiLaError
+from sila_core.learning import TrainConfig
 from sila_core.motion import ReferenceMotion, load_deepmimic, load_motion, load_parquet, shipped_motion_path
 from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S
 
@@ -155,3 +156,45 @@ def test_reference_motion_refuses_frame_durations_outside_the_range(duration) ->
 @pytest.mark.parametrize("duration", [MIN_FRAME_S, 1 / 240, 1.0, MAX_FRAME_S, np.float32(0.03), 1])
 def test_reference_motion_accepts_the_range_ends(duration) -> None:
     assert ReferenceMotion("m", np.full((3, 15), 1.0), duration).frame_duration == pytest.approx(float(duration))
+
+
+# ---- TrainConfig ---------------------------------------------------------------------------------
+@pytest.mark.parametrize(("algo", "params", "words"), [
+    ("ppo", {"gamma": float("inf")}, ["algo_params.gamma: inf", "[0, 1]"]),
+    ("ppo", {"gamma": 2.0}, ["algo_params.gamma: 2.0"]),
+    ("ppo", {"n_steps": 1}, ["algo_params.n_steps: 1", "[2, "]),
+    ("ppo", {"batch_size": 1}, ["algo_params.batch_size: 1"]),
+    ("ppo", {"clip_range": -1.0}, ["algo_params.clip_range: -1.0", "(0, 10]"]),
+    ("ppo", {"max_grad_norm": -1.0}, ["algo_params.max_grad_norm: -1.0"]),
+    ("ppo", {"n_epochs": 0.5}, ["algo_params.n_epochs: 0.5", "integer"]),
+    ("ppo", {"ent_coef": "auto"}, ["algo_params.ent_coef: 'auto'"]),  # "auto" is SAC's only
+    ("ppo", {"learning_rate": 10**400}, ["algo_params.learning_rate: an integer of about 400 digits"]),
+    ("ppo", {"learning_rate": -(10**5000)}, ["algo_params.learning_rate: an integer of about", "positive number"]),
+    ("ppo", {"learning_rate": 0}, ["algo_params.learning_rate: 0, expected a positive number"]),
+    ("sac", {"ent_coef": -1.0}, ["algo_params.ent_coef: -1.0"]),
+    ("sac", {"ent_coef": "auto_x"}, ["algo_params.ent_coef: 'auto_x'"]),
+    ("sac", {"tau": 0.0}, ["algo_params.tau: 0.0"]),
+    ("sac", {"train_freq": 0}, ["algo_params.train_freq: 0"]),
+    ("sac", {"buffer_size": 0}, ["algo_params.buffer_size: 0"]),
+])
+def test_train_config_refuses_sb3_values_out_of_range(algo: str, params: dict, words: list[str]) -> None:
+    with pytest.raises(ConfigError) as err:
+        TrainConfig.from_preset(algo, "fast", algo_params=params)
+    _one_line(err.value, *words)
+
+
+@pytest.mark.parametrize(("over", "words"), [
+    ({"reward_offset": 10**400}, ["reward_offset: an integer of about 400 digits", "finite number"]),
+    ({"eval_steps": 10**5000}, ["eval_steps: an integer of about", "at most 2000"]),
+    ({"algo": "x" * 10_000}, ["algo: 'xxx", "expected one of ppo, sac"]),
+])
+def test_train_config_messages_stay_short(over: dict, words: list[str]) -> None:
+    with pytest.raises(ConfigError) as err:
+        TrainConfig(**over)
+    _one_line(err.value, *words)
+
+
+def test_train_config_accepts_the_sb3_range_ends() -> None:
+    cfg = TrainConfig.from_preset("ppo", algo_params={"gamma": 1.0, "n_steps": 2, "batch_size": 2, "ent_coef": 0})
+    assert cfg.algo_params["gamma"] == 1.0
+    assert TrainConfig.from_preset("sac", algo_params={"ent_coef": "auto_0.1"}).algo == "sac"

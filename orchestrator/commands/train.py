@@ -84,11 +84,10 @@ def _overrides(args: argparse.Namespace) -> dict:
 
 def _checked_config(args: argparse.Namespace, defaults: dict | None = None) -> TrainConfig:
     over = {**(defaults or {}), **_overrides(args)}
-    config = TrainConfig.from_preset(args.algo, args.preset, **over)
-    # The merged values (preset and --set), so a preset's own value is checked the same way.
-    for key, value in config.algo_params.items():
-        check_sb3_value(key, value, f"--set {key}", config.algo)
-    return config
+    # Under the name the user wrote; TrainConfig checks the same ranges, the preset's values included.
+    for key, value in over.get("algo_params", {}).items():
+        check_sb3_value(key, value, f"--set {key}", args.algo)
+    return TrainConfig.from_preset(args.algo, args.preset, **over)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -6,17 +6,17 @@ are in `sila_core.learning.presets`, and why each was chosen is in docs/presets.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields, replace
 from types import MappingProxyType
 from typing import Any
 
-import numpy as np
-
 from sila_core.env import EnvConfig, RewardConfig
-from sila_core.errors import ConfigError, reject_unknown_keys
+from sila_core.errors import ConfigError, reject_unknown_keys, shown
 from sila_core.learning.features import FEATURE_SETS, TRACKING_SETS
 from sila_core.learning.motion_mix import MotionMix
+from sila_core.learning.sb3_ranges import check_sb3_params
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
 PRESETS: tuple[str, ...] = ("fast", "paper", "spell")
@@ -108,18 +108,18 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
-            raise ConfigError(f"algo: {self.algo!r}, expected one of {', '.join(ALGOS)}")
+            raise ConfigError(f"algo: {shown(self.algo)}, expected one of {', '.join(ALGOS)}")
         if self.preset not in PRESETS:
-            raise ConfigError(f"preset: {self.preset!r}, expected one of {', '.join(PRESETS)}")
+            raise ConfigError(f"preset: {shown(self.preset)}, expected one of {', '.join(PRESETS)}")
         for name, low in (("total_steps", 0), ("seed", 0), ("n_envs", 1), ("env_workers", 0), ("eval_every", 1), ("eval_steps", 1),
                           ("train_velocity_window", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
-                raise ConfigError(f"{name}: {v!r}, expected an integer >= {low}")
+                raise ConfigError(f"{name}: {shown(v)}, expected an integer >= {low}")
         if self.env_workers > self.n_envs:
-            raise ConfigError(f"env_workers: {self.env_workers}, expected at most n_envs ({self.n_envs})")
+            raise ConfigError(f"env_workers: {shown(self.env_workers)}, expected at most n_envs ({self.n_envs})")
         if self.eval_steps > 2000:
-            raise ConfigError(f"eval_steps: {self.eval_steps}, expected at most 2000 (the paper's protocol)")
+            raise ConfigError(f"eval_steps: {shown(self.eval_steps)}, expected at most 2000 (the paper's protocol)")
         object.__setattr__(self, "hidden_sizes", _layer_sizes("hidden_sizes", self.hidden_sizes, "expected"))
         if self.per_joint_actor is not None:
             sizes = _layer_sizes("per_joint_actor", self.per_joint_actor, "expected null or")
@@ -127,23 +127,23 @@ class TrainConfig:
         if not isinstance(self.env, EnvConfig):
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
         if self.policy_features not in FEATURE_SETS:
-            raise ConfigError(f"policy_features: {self.policy_features!r}, expected one of {', '.join(FEATURE_SETS)}")
-        if isinstance(self.reward_offset, bool) or not isinstance(self.reward_offset, (int, float)) or not np.isfinite(self.reward_offset):
-            raise ConfigError(f"reward_offset: {self.reward_offset!r}, expected a finite number")
+            raise ConfigError(f"policy_features: {shown(self.policy_features)}, expected one of {', '.join(FEATURE_SETS)}")
+        if not _finite_number(self.reward_offset):
+            raise ConfigError(f"reward_offset: {shown(self.reward_offset)}, expected a finite number")
         if self.train_reward is not None and not isinstance(self.train_reward, RewardConfig):
             raise ConfigError(f"train_reward: {type(self.train_reward).__name__}, expected a RewardConfig or null")
         if not isinstance(self.normalize_observations, bool):
-            raise ConfigError(f"normalize_observations: {self.normalize_observations!r}, expected true or false")
+            raise ConfigError(f"normalize_observations: {shown(self.normalize_observations)}, expected true or false")
         if self.motion_mix is not None and not isinstance(self.motion_mix, MotionMix):
             raise ConfigError(f"motion_mix: {type(self.motion_mix).__name__}, expected a MotionMix or null")
         if not isinstance(self.pool_joint_scales, bool):
-            raise ConfigError(f"pool_joint_scales: {self.pool_joint_scales!r}, expected true or false")
+            raise ConfigError(f"pool_joint_scales: {shown(self.pool_joint_scales)}, expected true or false")
         self._check_algo_params()
         if self.per_joint_actor is not None:
             if self.policy_features not in TRACKING_SETS:
                 raise ConfigError(
                     "per_joint_actor: needs policy_features " + " or ".join(repr(f) for f in TRACKING_SETS)
-                    + f" (per-joint inputs), got {self.policy_features!r}"
+                    + f" (per-joint inputs), got {shown(self.policy_features)}"
                 )
             if self.algo_params.get("use_sde"):
                 raise ConfigError("per_joint_actor: not available with algo_params.use_sde, expected use_sde false")
@@ -157,7 +157,7 @@ class TrainConfig:
         if not isinstance(self.algo_params, Mapping):
             raise ConfigError(f"algo_params: {type(self.algo_params).__name__}, expected a mapping")
         allowed = SB3_KWARGS[self.algo] | SPECIAL_KEYS[self.algo]
-        unknown = sorted(set(self.algo_params) - allowed)
+        unknown = sorted(str(k) for k in set(self.algo_params) - allowed)
         if unknown:
             raise ConfigError(
                 f"algo_params: unknown key(s) {', '.join(unknown)} for {self.algo}, expected some of {', '.join(sorted(allowed))}"
@@ -170,12 +170,14 @@ class TrainConfig:
         for key in ("learning_rate", "gamma", "learning_rate_final"):
             v = self.algo_params.get(key)
             if v is not None and not (isinstance(v, (int, float)) and v > 0):
-                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive number")
+                raise ConfigError(f"algo_params.{key}: {shown(v)}, expected a positive number")
         for key in ("n_steps", "batch_size", "n_epochs", "gradient_steps", "buffer_size", "learning_starts",
                     "learning_rate_anneal_steps"):
             v = self.algo_params.get(key)
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "learning_starts" else 1)):
-                raise ConfigError(f"algo_params.{key}: {v!r}, expected a positive integer")
+                raise ConfigError(f"algo_params.{key}: {shown(v)}, expected a positive integer")
+        # The ranges SB3 itself needs or that make training meaningless (gamma inf, n_steps 1).
+        check_sb3_params(self.algo_params, "algo_params", self.algo)
         object.__setattr__(self, "algo_params", _freeze(self.algo_params))
 
     # ---- construction ------------------------------------------------------------------
@@ -185,9 +187,9 @@ class TrainConfig:
         from sila_core.learning.presets import preset_values
 
         if algo not in ALGOS:
-            raise ConfigError(f"algo: {algo!r}, expected one of {', '.join(ALGOS)}")
+            raise ConfigError(f"algo: {shown(algo)}, expected one of {', '.join(ALGOS)}")
         if preset not in PRESETS:
-            raise ConfigError(f"preset: {preset!r}, expected one of {', '.join(PRESETS)}")
+            raise ConfigError(f"preset: {shown(preset)}, expected one of {', '.join(PRESETS)}")
         base = preset_values(algo, preset)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - known)
@@ -263,8 +265,17 @@ def config_with(config: TrainConfig, **changes: Any) -> TrainConfig:
 def _layer_sizes(name: str, value: Any, expected: str) -> tuple[int, ...]:
     sizes = tuple(value) if isinstance(value, (list, tuple)) else None
     if not sizes or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in sizes):
-        raise ConfigError(f"{name}: {value!r}, {expected} a non-empty list of positive integers")
+        raise ConfigError(f"{name}: {shown(value)}, {expected} a non-empty list of positive integers")
     return sizes
+
+
+def _finite_number(value: Any) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int too big for a float
+        return False
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
