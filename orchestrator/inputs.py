@@ -2,10 +2,10 @@
 work starts, so that a bad one is a one-line SiLaError naming it and what was expected, never a
 traceback.
 
-
-- Motion files: sila_core's readers (load_motion) raise MotionError naming the file for anything
-  a damaged or foreign file holds (a string joint column, a 5000-digit number, 200k nested
-  brackets, a frame duration outside [MIN_FRAME_S, MAX_FRAME_S]); here they are read once, up front.
+- Motion files and policy zips: sila_core's readers (load_motion, load_policy) raise MotionError
+  or PolicyError naming the file for anything a damaged or foreign file holds (a string joint
+  column, a 5000-digit number, 200k nested brackets, a frame duration outside
+  [MIN_FRAME_S, MAX_FRAME_S], a damaged sila_policy.json); here they are read once, up front.
 - SB3 hyperparameters: sila_core.learning.sb3_ranges, checked by key before any folder is made,
   under the name the user wrote (`train.algo_params.gamma`, `--set gamma`).
 - Numbers on the command line: finite and in range (argparse types).
@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from orchestrator.safe_yaml import shown
-from sila_core.errors import ConfigError, PolicyError, SiLaError
+from sila_core.errors import ConfigError, SiLaError
 from sila_core.learning.sb3_ranges import SB3_RANGES, check_sb3_params, check_sb3_value
 from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S, check_motion
 
@@ -66,13 +66,7 @@ def check_policy(path: str | Path) -> None:
     """Load the policy once, so a damaged zip fails here with its path instead of mid-evaluation."""
     from sila_core.learning import load_policy
 
-    try:
-        load_policy(path)
-    except SiLaError:
-        raise
-    except Exception as exc:  # zipfile, zlib, json and torch raise many kinds on a damaged zip
-        raise PolicyError(f"{path}: not a readable policy ({type(exc).__name__}), expected an SB3 policy .zip "
-                          "written by `sila-orchestrate train`") from None
+    load_policy(path)  # PolicyError naming `path` for a missing, damaged or foreign zip
 
 
 # ---- command-line numbers ------------------------------------------------------------------------

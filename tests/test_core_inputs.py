@@ -4,6 +4,7 @@ naming the file or key and what was expected, with no orchestrator in between.""
 from __future__ import annotations
 
 import json
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -11,9 +12,11 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from train_helpers import tiny
 
-from sila_core.errors import ConfigError, MotionError, SiLaError
-from sila_core.learning import TrainConfig
+from sila_core.errors import ConfigError, MotionError, PolicyError, SiLaError
+from sila_core.learning import TrainConfig, load_policy, train
+from sila_core.learning.checkpoints import POLICY_META
 from sila_core.motion import ReferenceMotion, load_deepmimic, load_motion, load_parquet, shipped_motion_path
 from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S
 
@@ -156,6 +159,104 @@ def test_reference_motion_refuses_frame_durations_outside_the_range(duration) ->
 @pytest.mark.parametrize("duration", [MIN_FRAME_S, 1 / 240, 1.0, MAX_FRAME_S, np.float32(0.03), 1])
 def test_reference_motion_accepts_the_range_ends(duration) -> None:
     assert ReferenceMotion("m", np.full((3, 15), 1.0), duration).frame_duration == pytest.approx(float(duration))
+
+
+# ---- policies ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A real policy zip: the tiny config saved untrained."""
+    folder = tmp_path_factory.mktemp("policy")
+    return train(tiny(total_steps=0), load_motion(SHIPPED_A), folder).model_path
+
+
+def _with_entry(src: Path, dst: Path, name: str, data: bytes | None) -> Path:
+    """`src` with entry `name` replaced by `data` (removed when None)."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.namelist():
+            if item != name:
+                zout.writestr(item, zin.read(item))
+        if data is not None:
+            zout.writestr(name, data)
+    return dst
+
+
+def _meta_with(policy: Path, change: Callable[[dict], None]) -> bytes:
+    with zipfile.ZipFile(policy) as zf:
+        meta = json.loads(zf.read(POLICY_META))
+    change(meta)
+    return json.dumps(meta).encode()
+
+
+def _set(key: str, value: object) -> Callable[[dict], None]:
+    def change(meta: dict) -> None:
+        node = meta
+        *parents, last = key.split(".")
+        for k in parents:
+            node = node[k]
+        node[last] = value
+    return change
+
+
+def test_the_fixture_policy_loads(policy: Path) -> None:
+    assert load_policy(policy).features == "tracking"
+
+
+@pytest.mark.parametrize(("entry", "data", "words"), [
+    (POLICY_META, b"{oops", [f"{POLICY_META} is not readable JSON"]),
+    (POLICY_META, b"\xff\xfe\xfd", [f"{POLICY_META} is not readable JSON"]),
+    (POLICY_META, b"[1, 2]", [f"{POLICY_META} holds a JSON list, expected a JSON object"]),
+    (POLICY_META, b"{}", ["trained for observations of shape"]),  # every key missing: read as a plain SB3 zip
+    (POLICY_META, lambda p: _meta_with(p, lambda m: m.pop("policy_features")), ["observation layout"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("obs_layout", 5)), ["obs_layout is 5, expected a string"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("policy_features", ["tracking"])), ["policy_features is ['tracking']"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("algo", "dqn")), ["policy class 'dqn'"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("action_repeat", "2")), ["action_repeat is '2', expected an integer"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("normalizer", [1])), ["normalizer is [1], expected a JSON object"]),
+    (POLICY_META, lambda p: _meta_with(p, lambda m: m["normalizer"].pop("mean")), ["normalizer: no 'mean'"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("normalizer.var", "x")), ["normalizer: values that are not numbers"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("normalizer.mean", [0.0] * 3)), ["normalizer: mean has shape (3,)"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("normalizer.epsilon", 10**400)), ["normalizer: values that are not"]),
+    (POLICY_META, lambda p: _meta_with(p, lambda m: m["normalizer"]["var"].__setitem__(0, -1.0)),
+     ["normalizer: NaN, inf or negative statistics"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("env.bogus", 1)), [f"{POLICY_META} env: ", "unknown key(s) bogus"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("env.episode_steps", "x")), [f"{POLICY_META} env.episode_steps: 'x'"]),
+    (POLICY_META, lambda p: _meta_with(p, _set("env", "residual")), ["env is 'residual', expected a JSON object"]),
+    ("data", b"{not json", ["SB3 data is not readable JSON"]),
+    ("data", b"[]", ["SB3 data holds a JSON list"]),
+    ("policy.pth", b"\x00" * 10, ["SB3 could not load it"]),
+    ("policy.pth", None, ["a zip without SB3's data and policy.pth"]),
+])
+def test_damaged_policy_zips(policy: Path, tmp_path: Path, entry: str, data, words: list[str]) -> None:
+    path = _with_entry(policy, tmp_path / "damaged.zip", entry, data(policy) if callable(data) else data)
+    with pytest.raises(PolicyError) as err:
+        load_policy(path)
+    assert _one_line(err.value, *words).startswith(f"{path}: ")
+
+
+def test_a_zip_whose_bytes_were_altered(policy: Path, tmp_path: Path) -> None:
+    # sila_policy.json stored last, deflated: flip bytes inside its compressed stream.
+    path = _with_entry(policy, tmp_path / "flipped.zip", POLICY_META, _meta_with(policy, lambda m: None))
+    raw = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as zf:
+        info = zf.getinfo(POLICY_META)
+    start = info.header_offset + 30 + len(info.filename.encode()) + len(info.extra)
+    for k in range(start + 5, start + 25):
+        raw[k] ^= 0xFF
+    path.write_bytes(bytes(raw))
+    with pytest.raises(PolicyError) as err:
+        load_policy(path)
+    assert _one_line(err.value, "a damaged zip archive").startswith(f"{path}: ")
+
+
+def test_a_truncated_or_foreign_file(policy: Path, tmp_path: Path) -> None:
+    cut = tmp_path / "cut.zip"
+    cut.write_bytes(policy.read_bytes()[: policy.stat().st_size // 2])
+    text = tmp_path / "text.zip"
+    text.write_text("hello")
+    for path in (cut, text, tmp_path / "missing.zip", tmp_path):
+        with pytest.raises(PolicyError) as err:
+            load_policy(path)
+        assert _one_line(err.value, "expected").startswith(f"{path}: ")
 
 
 # ---- TrainConfig ---------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sila_core.env import TERMS, EnvConfig, ImitationEnv
-from sila_core.errors import PolicyError
+from sila_core.errors import PolicyError, SiLaError, shown
 from sila_core.evaluation import EvaluationResult, evaluate
 from sila_core.learning.algorithms import algo_class
 from sila_core.learning.config import ALGOS, TrainConfig
@@ -125,29 +126,51 @@ def _deterministic_action(policy: Any, obs: Any) -> Any:
 
 
 def load_policy(path: str | Path) -> PolicyController:
-    """Load a SiLa policy zip (or any SB3 PPO/SAC zip with a matching observation space)."""
+    """Load a SiLa policy zip (or any SB3 PPO/SAC zip with a matching observation space).
+
+    A missing, damaged or foreign zip, or a damaged `sila_policy.json` in it, is a PolicyError
+    naming `path`."""
     path = Path(path)
+    if path.is_dir():
+        raise PolicyError(f"{path}: is a folder, expected an SB3 policy .zip written by `sila-orchestrate train`")
     if not path.is_file():
         raise PolicyError(f"{path}: no such file, expected an SB3 policy .zip written by `sila-orchestrate train`")
     if not zipfile.is_zipfile(path):
         raise PolicyError(f"{path}: not a zip archive, expected an SB3 policy .zip")
-    with zipfile.ZipFile(path) as zf:
-        names = set(zf.namelist())
-        if "data" not in names or "policy.pth" not in names:
-            raise PolicyError(f"{path}: a zip without SB3's data and policy.pth, expected an SB3 policy .zip")
-        meta = json.loads(zf.read(POLICY_META)) if POLICY_META in names else {}
-        try:
-            data = json.loads(zf.read("data"))
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            raise PolicyError(f"{path}: SB3 data is not readable JSON, expected an SB3 policy .zip") from None
-    layout = meta.get("obs_layout", OBS_LAYOUT)
-    features = meta.get("policy_features", "none")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            if "data" not in names or "policy.pth" not in names:
+                raise PolicyError(f"{path}: a zip without SB3's data and policy.pth, expected an SB3 policy .zip")
+            raw_meta = zf.read(POLICY_META) if POLICY_META in names else None
+            raw_data = zf.read("data")
+    # What zipfile raises on a truncated or altered archive (a bad CRC, a broken deflate stream,
+    # an unknown compression method, an encrypted entry).
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError,
+            RuntimeError) as exc:
+        raise PolicyError(f"{path}: a damaged zip archive ({type(exc).__name__}), expected an SB3 policy .zip") from None
+    data = _json_object(path, raw_data, "SB3 data")
+    meta = {} if raw_meta is None else _json_object(path, raw_meta, POLICY_META)
+    layout = _meta_value(path, meta, "obs_layout", str, OBS_LAYOUT)
+    features = _meta_value(path, meta, "policy_features", str, "none")
     if features not in FEATURE_SETS or layout != observation_layout(features):
         expected = " or ".join(observation_layout(f) for f in FEATURE_SETS)
-        raise PolicyError(f"{path}: trained for observation layout {layout}, expected {expected}")
-    algo = meta.get("algo") or _guess_algo(data)
+        raise PolicyError(f"{path}: trained for observation layout {layout[:80]}, expected {expected}")
+    algo = _meta_value(path, meta, "algo", str, None) or _guess_algo(data)
     if algo not in ALGOS:
-        raise PolicyError(f"{path}: policy class {algo!r}, expected a PPO or SAC policy")
+        raise PolicyError(f"{path}: policy class {shown(algo)}, expected a PPO or SAC policy")
+    action_repeat = _meta_value(path, meta, "action_repeat", int, 1)
+    if action_repeat != 1:
+        raise PolicyError(f"{path}: trained with action_repeat {shown(action_repeat)}, expected a policy queried every control step")
+    normalizer = _normalizer(path, _meta_value(path, meta, "normalizer", dict, None), observation_size(features))
+    env_dict = _meta_value(path, meta, "env", dict, None)
+    try:
+        env_config = EnvConfig.from_dict(env_dict) if env_dict else EnvConfig()
+    except SiLaError as exc:
+        raise PolicyError(f"{path}: {POLICY_META} {exc}") from None
+    except (TypeError, ValueError) as exc:  # a value of the wrong kind deep inside
+        raise PolicyError(f"{path}: {POLICY_META} env: {type(exc).__name__}, expected the env config `sila-orchestrate train` "
+                          "writes") from None
     import torch
 
     torch.set_num_threads(1)
@@ -163,11 +186,48 @@ def load_policy(path: str | Path) -> PolicyController:
     act_shape = tuple(model.action_space.shape or ())
     if act_shape != (NUM_JOINTS,):
         raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({NUM_JOINTS},)")
-    normalizer = ObsNormalizer.from_dict(meta["normalizer"]) if meta.get("normalizer") else None
-    env_config = EnvConfig.from_dict(meta["env"]) if meta.get("env") else EnvConfig()
-    if int(meta.get("action_repeat", 1)) != 1:
-        raise PolicyError(f"{path}: trained with action_repeat {meta['action_repeat']}, expected a policy queried every control step")
     return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}", features=features)
+
+
+def _json_object(path: Path, raw: bytes, what: str) -> dict[str, Any]:
+    try:
+        doc = json.loads(raw)
+    except (ValueError, RecursionError):  # not JSON, not UTF-8, or an integer of too many digits
+        raise PolicyError(f"{path}: {what} is not readable JSON, expected an SB3 policy .zip") from None
+    if not isinstance(doc, dict):
+        raise PolicyError(f"{path}: {what} holds a JSON {type(doc).__name__}, expected a JSON object")
+    return doc
+
+
+def _meta_value(path: Path, meta: Mapping[str, Any], key: str, kind: type, default: Any) -> Any:
+    """meta[key] (default when absent or null), refused unless of `kind` (bools are not ints)."""
+    value = meta.get(key)
+    if value is None:
+        return default
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        what = {str: "a string", int: "an integer", dict: "a JSON object"}[kind]
+        raise PolicyError(f"{path}: {POLICY_META} {key} is {shown(value, 40)}, expected {what}")
+    return value
+
+
+def _normalizer(path: Path, d: Mapping[str, Any] | None, size: int) -> ObsNormalizer | None:
+    """The saved observation statistics: `size` finite means, non-negative variances."""
+    if not d:
+        return None
+    where = f"{path}: {POLICY_META} normalizer"
+    try:
+        norm = ObsNormalizer.from_dict(d)
+    except KeyError as exc:
+        raise PolicyError(f"{where}: no {exc.args[0]!r}, expected mean, var, epsilon and clip") from None
+    except (TypeError, ValueError, OverflowError):
+        raise PolicyError(f"{where}: values that are not numbers, expected mean, var, epsilon and clip numbers") from None
+    for name, arr in (("mean", norm.mean), ("var", norm.var)):
+        if arr.shape != (size,):
+            raise PolicyError(f"{where}: {name} has shape {arr.shape}, expected ({size},)")
+    values = np.concatenate([norm.mean, norm.var, [norm.epsilon, norm.clip]])
+    if not np.all(np.isfinite(values)) or np.any(norm.var < 0) or norm.epsilon < 0 or norm.clip <= 0:
+        raise PolicyError(f"{where}: NaN, inf or negative statistics, expected finite means and variances >= 0")
+    return norm
 
 
 def _guess_algo(data: Mapping[str, Any]) -> str | None:
