@@ -19,6 +19,7 @@ from sila_core.learning import TrainConfig, load_policy, train
 from sila_core.learning.checkpoints import POLICY_META
 from sila_core.motion import ReferenceMotion, load_deepmimic, load_motion, load_parquet, shipped_motion_path
 from sila_core.motion.reference import MAX_FRAME_S, MIN_FRAME_S
+from sila_core.motion.words import compose
 
 SHIPPED_A = shipped_motion_path("A")
 FRAME = [0.03, 0, 0.9, 0, 1, 0, 0, 0] + [0.5] * 15
@@ -159,6 +160,29 @@ def test_reference_motion_refuses_frame_durations_outside_the_range(duration) ->
 @pytest.mark.parametrize("duration", [MIN_FRAME_S, 1 / 240, 1.0, MAX_FRAME_S, np.float32(0.03), 1])
 def test_reference_motion_accepts_the_range_ends(duration) -> None:
     assert ReferenceMotion("m", np.full((3, 15), 1.0), duration).frame_duration == pytest.approx(float(duration))
+
+
+# ---- words ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize(("text", "words"), [
+    ("héllo", ["character 'É' in 'héllo' has no handshape"]),
+    ("", ["text: ''", "expected letters"]),
+    ("   ", ["text: '   '"]),
+    ("A\nB", ["character '\\n'"]),
+    ("A" * 100_000, ["text: 100000 characters, expected at most 500"]),
+    ("é" * 400, ["character 'É'", "..."]),  # the text shown cut
+    (None, ["text: None"]),
+])
+def test_compose_refuses_text_it_cannot_spell(text, words: list[str]) -> None:
+    with pytest.raises(ConfigError) as err:
+        compose(text)
+    _one_line(err.value, *words)
+
+
+def test_a_motion_is_not_saved_over_a_folder(tmp_path: Path) -> None:
+    with pytest.raises(MotionError) as err:
+        compose("AB").save(tmp_path)
+    _one_line(err.value, str(tmp_path), "is a folder")
+    assert list(tmp_path.iterdir()) == []
 
 
 # ---- policies ------------------------------------------------------------------------------------

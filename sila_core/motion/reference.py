@@ -184,6 +184,8 @@ class ReferenceMotion:
 
 
 def check_writable(path: Path) -> None:
+    if path.is_dir():
+        raise MotionError(f"{path}: is a folder, expected a file name to write the motion to")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise MotionError(f"{path}: folder {parent} does not exist, expected an existing folder to write into")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sila_core.errors import ConfigError
+from sila_core.errors import ConfigError, shown
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.motion.alphabet import ALPHABET, handshape
 from sila_core.motion.reference import ReferenceMotion
@@ -24,6 +24,9 @@ from sila_core.motion.reference import ReferenceMotion
 FLUENT_RATE = 5.0
 TEACHING_RATE = 1.5
 OPEN = np.zeros(NUM_JOINTS)
+# Characters a text may have: each is a slot of motion, and the motion is simulated step by step
+# (500 letters at the fluent rate are 100 s, 24,000 control steps).
+MAX_TEXT = 500
 
 
 def min_jerk(u: np.ndarray) -> np.ndarray:
@@ -59,11 +62,13 @@ class LetterHold:
 def compose(text: str, config: SpellingConfig = SpellingConfig()) -> ReferenceMotion:
     """The reference motion that fingerspells `text` (letters, digits and spaces)."""
     if not isinstance(text, str) or not text.strip():
-        raise ConfigError(f"text: {text!r}, expected letters A-Z, digits 0-9 and spaces")
+        raise ConfigError(f"text: {shown(text)}, expected letters A-Z, digits 0-9 and spaces")
+    if len(text) > MAX_TEXT:
+        raise ConfigError(f"text: {len(text)} characters, expected at most {MAX_TEXT} (a word or a sentence)")
     chars = text.upper()
     for c in chars:
         if c != " " and c not in ALPHABET:
-            raise ConfigError(f"character {c!r} in {text!r} has no handshape, expected letters A-Z, digits 0-9 and spaces")
+            raise ConfigError(f"character {c!r} in {shown(text)} has no handshape, expected letters A-Z, digits 0-9 and spaces")
     slot = 1.0 / config.rate
     hold = config.hold_fraction * slot
     move = slot - hold
