@@ -35,6 +35,7 @@ import math
 import os
 import tempfile
 import uuid
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
@@ -144,20 +145,48 @@ def trial_recording_path(sweep_dir: str | Path, trial: str) -> Path:
 
 
 def find_recordings(path: str | Path) -> list[Path]:
-    """The .rrd files a path names: the file itself, a folder's *.rrd, or a sweep's recordings/*.rrd."""
+    """The .rrd files a path names: the file itself, a folder's *.rrd, or a sweep's recordings/*.rrd.
+
+    Each is checked to be a readable Rerun recording (check_readable_recording)."""
     path = Path(path)
     if not path.exists():
-        raise SiLaError(f"{path}: no such file or folder")
+        raise SiLaError(f"{path}: no such file or folder, expected a {RECORDING_SUFFIX} file or a folder of them")
     if path.is_file():
         if path.suffix != RECORDING_SUFFIX:
             raise SiLaError(f"{path}: not a Rerun recording, expected a {RECORDING_SUFFIX} file")
-        return [path]
-    found = sorted(path.glob(f"*{RECORDING_SUFFIX}"))
-    if not found and recordings_dir(path).is_dir():
-        found = sorted(recordings_dir(path).glob(f"*{RECORDING_SUFFIX}"))
-    if not found:
-        raise SiLaError(f"{path}: no {RECORDING_SUFFIX} files in it or in {recordings_dir(path)}")
+        found = [path]
+    else:
+        found = sorted(p for p in path.glob(f"*{RECORDING_SUFFIX}") if p.is_file())
+        if not found and recordings_dir(path).is_dir():
+            found = sorted(p for p in recordings_dir(path).glob(f"*{RECORDING_SUFFIX}") if p.is_file())
+        if not found:
+            raise SiLaError(f"{path}: no {RECORDING_SUFFIX} files in it or in {recordings_dir(path)}")
+    for f in found:
+        check_readable_recording(f)
     return found
+
+
+def check_readable_recording(path: str | Path) -> Path:
+    """Fail with a one-line SiLaError unless `path` is a file Rerun can read as a recording.
+
+    Reads the file's header and footer (milliseconds; a file without a footer is scanned whole),
+    so a text file renamed .rrd or a write cut short fails here, with its path, rather than in the
+    viewer."""
+    from rerun.chunk import RrdReader
+
+    path = Path(path)
+    if not os.access(path, os.R_OK):
+        raise SiLaError(f"{path}: not readable (permission denied), expected a readable {RECORDING_SUFFIX} file")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a file without footer: Rerun warns, then scans it
+            RrdReader(str(path)).recordings()
+    except Exception as exc:  # Rerun raises RuntimeError, or its own kinds, with a multi-line cause
+        lines = str(exc).strip().splitlines()
+        why = lines[0].rsplit(": ", 1)[-1] if lines else type(exc).__name__
+        raise SiLaError(f"{path}: not a readable Rerun recording ({why[:120]}), "
+                        f"expected a {RECORDING_SUFFIX} file written by sila-orchestrate") from None
+    return path
 
 
 @contextlib.contextmanager

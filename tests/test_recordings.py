@@ -325,3 +325,37 @@ def test_view_bad_path(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["view", str(tmp_path)]) == 2  # a folder with no recordings
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all("error" in line for line in err)
+
+
+@pytest.mark.parametrize(("name", "content", "words"), [
+    ("text.rrd", b"I am text, not a Rerun recording\n", ["not a readable Rerun recording", "FourCC"]),
+    ("empty.rrd", b"", ["not a readable Rerun recording", "too small"]),
+    ("magic.rrd", b"RRF2" + bytes(60), ["not a readable Rerun recording"]),
+    ("notes.txt", b"hello", ["not a Rerun recording, expected a .rrd file"]),
+    ("folder.rrd", None, ["no .rrd files in it"]),
+])
+def test_view_refuses_what_is_not_a_readable_recording(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture, name: str, content, words: list[str]
+) -> None:
+    import subprocess
+
+    monkeypatch.setattr(subprocess, "run", lambda *a, **k: pytest.fail("tried to start a viewer"))
+    path = tmp_path / name
+    if content is None:
+        path.mkdir()
+    else:
+        path.write_bytes(content)
+    assert main(["view", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith(f"sila-orchestrate view: error: {path}: "), err
+    for w in words:
+        assert w in err
+
+
+def test_view_names_the_damaged_recording_of_a_folder(recording: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "a.rrd").write_bytes(recording.read_bytes())
+    (tmp_path / "b.rrd").write_bytes(recording.read_bytes()[:200])  # a write cut short
+    assert main(["view", str(tmp_path), "--print-command"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"{tmp_path / 'b.rrd'}: not a readable Rerun recording" in err
+    assert recordings.check_readable_recording(tmp_path / "a.rrd") == tmp_path / "a.rrd"
