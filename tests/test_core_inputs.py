@@ -96,9 +96,11 @@ def test_an_edited_copy_of_a_shipped_motion_is_named_by_its_own_path(tmp_path: P
     assert "sila_core.motion.letters" not in str(err.value)  # the original's embedded source text
 
 
-def test_parquet_metadata_that_is_not_utf8_still_loads(tmp_path: Path) -> None:
+def test_parquet_metadata_that_is_not_utf8(tmp_path: Path) -> None:
     path = _parquet(tmp_path, meta={b"sila.name": b"\xff\xfe\x00"})
-    assert load_parquet(path).num_frames == pq.read_table(SHIPPED_A).num_rows
+    with pytest.raises(MotionError) as err:
+        load_parquet(path)
+    assert _one_line(err.value, "metadata 'sila.name' is not UTF-8 text").startswith(f"{path}: ")
 
 
 def test_a_folder_or_an_unreadable_name(tmp_path: Path) -> None:

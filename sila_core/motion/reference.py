@@ -210,8 +210,13 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
         tp = table.schema.field(name).type
         if not (pa.types.is_floating(tp) or pa.types.is_integer(tp)):
             raise MotionError(f"{path}: column {name} holds {tp}, expected numbers (radians; seconds for time)")
-    # Metadata is bytes: a foreign or damaged file's need not be UTF-8.
-    meta = {k.decode(errors="replace"): v.decode(errors="replace") for k, v in (table.schema.metadata or {}).items()}
+    meta = {}
+    for k, v in (table.schema.metadata or {}).items():
+        try:  # SiLa writes UTF-8 text; other bytes are a damaged or foreign file
+            meta[k.decode()] = v.decode()
+        except UnicodeDecodeError:
+            raise MotionError(f"{path}: metadata {shown(k.decode(errors='replace'))} is not UTF-8 text, "
+                              "expected a SiLa motion table") from None
     angles = np.column_stack([table.column(n).to_numpy(zero_copy_only=False).astype(np.float64) for n in JOINT_NAMES])
     times = table.column("time").to_numpy(zero_copy_only=False).astype(np.float64)
     if "sila.frame_duration" in meta:
