@@ -161,7 +161,8 @@ def load_policy(path: str | Path) -> PolicyController:
         raise PolicyError(f"{path}: policy class {shown(algo)}, expected a PPO or SAC policy")
     action_repeat = _meta_value(path, meta, "action_repeat", int, 1)
     if action_repeat != 1:
-        raise PolicyError(f"{path}: trained with action_repeat {shown(action_repeat)}, expected a policy queried every control step")
+        raise PolicyError(f"{path}: trained with action_repeat {shown(action_repeat)}, "
+                          "expected a policy queried every control step")
     normalizer = _normalizer(path, _meta_value(path, meta, "normalizer", dict, None), observation_size(features))
     env_dict = _meta_value(path, meta, "env", dict, None)
     try:
@@ -169,8 +170,8 @@ def load_policy(path: str | Path) -> PolicyController:
     except SiLaError as exc:
         raise PolicyError(f"{path}: {POLICY_META} {exc}") from None
     except (TypeError, ValueError) as exc:  # a value of the wrong kind deep inside
-        raise PolicyError(f"{path}: {POLICY_META} env: {type(exc).__name__}, expected the env config `sila-orchestrate train` "
-                          "writes") from None
+        raise PolicyError(f"{path}: {POLICY_META} env: {type(exc).__name__}, "
+                          "expected the env config `sila-orchestrate train` writes") from None
     import torch
 
     torch.set_num_threads(1)
