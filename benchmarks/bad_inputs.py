@@ -131,7 +131,17 @@ def make_inputs(d: Path) -> None:
     (d / "dm_big_angle.json").write_text(json.dumps({"Frames": [frame[:-1] + [1e300], frame, frame]}))
     (d / "dm_frames_dict.json").write_text(json.dumps({"Frames": {"a": 1}}))
     (d / "dm_loop_obj.json").write_text(json.dumps({"Loop": {"x": [1] * 3}, "Frames": [frame[:5]] * 2}))
+    (d / "dm_bool.json").write_text(json.dumps({"Frames": [frame[:-1] + [True], frame, frame]}))
+    (d / "dm_big_int.json").write_text(json.dumps(dm).replace("0.9", "9" * 400, 1))  # overflows float64
     (d / "motion_dir").mkdir(exist_ok=True)
+    # recordings
+    (d / "text.rrd").write_text("I am text, not a Rerun recording\n")
+    (d / "empty.rrd").write_bytes(b"")
+    (d / "random.rrd").write_bytes(os.urandom(4096))
+    (d / "magic_only.rrd").write_bytes(b"RRF2" + os.urandom(60))
+    (d / "folder.rrd").mkdir(exist_ok=True)
+    (d / "fake_recordings").mkdir(exist_ok=True)
+    (d / "fake_recordings" / "a.rrd").write_text("not a recording\n")
     (d / "a_file").write_text("I am a file, not a folder\n")  # FFmpeg decodes this as one cdgraphics frame
     # policies
     (d / "policy_random.zip").write_bytes(os.urandom(2048))
@@ -476,10 +486,51 @@ def cases() -> list[Case]:
     add("query truncated trials", ["query", "out/pd-x", "SELECT count(*) FROM trials"],
         _sweep_folder(_overwrite("trials.parquet", lambda f: (f / "trials.parquet").read_bytes()[:300])))
 
+    # ---- spell
+    for name, text in {"no handshape héllo": "héllo", "empty": "", "only spaces": "   ", "punctuation": "HELLO?",
+                       "newline": "A\nB", "tab": "A\tB", "huge": "A" * 100_000, "emoji": "HI \U0001f44b"}.items():
+        add(f"spell text {name}", ["spell", text, "--out", "w.parquet", "--record", "w.rrd"])
+    spell_args = {
+        "rate 0": ["--rate", "0"], "rate -1": ["--rate", "-1"], "rate nan": ["--rate", "nan"],
+        "rate inf": ["--rate", "inf"], "rate 1e9": ["--rate", "1e9"], "rate text": ["--rate", "fast"],
+        "hold-fraction 1": ["--hold-fraction", "1"], "hold-fraction nan": ["--hold-fraction", "nan"],
+        "hold-fraction -0.5": ["--hold-fraction", "-0.5"], "controller bogus": ["--controller", "magic"],
+        "policy and controller": ["--policy", f"{i}/policy_random.zip", "--controller", "lookahead"],
+        "out under a file": ["--out", f"{i}/a_file/w.parquet"], "out is a folder": ["--out", f"{i}/motion_dir"],
+        "out in a missing folder": ["--out", "nowhere/w.parquet"],
+        "record bad suffix": ["--record", "w.txt"], "record under a file": ["--record", f"{i}/a_file/w.rrd"],
+        "record is a folder": ["--record", f"{i}/motion_dir"], "unknown option": ["--colour", "red"],
+    }
+    for name, extra in spell_args.items():
+        add(f"spell {name}", ["spell", "AB", *extra])
+    for f in ("nope.zip", "motion_dir", "a_file", "policy_random.zip", "policy_empty.zip", "policy_bad_data.zip",
+              "policy_bad_meta.zip", "policy_garbage_pth.zip", "policy_truncated.zip", "joint_str.parquet"):
+        add(f"spell policy {f}", ["spell", "AB", "--policy", f"{i}/{f}", "--out", "w.parquet"])
+    add("spell no text", ["spell"])
+
+    # ---- read
+    for f in ("nope.parquet", "motion_dir", "a_file", "img.jpg", "policy_random.zip", "random.parquet", "empty.parquet",
+              "truncated.parquet", "par1_only.parquet", "A_edited_nan.parquet", "angles_huge.parquet",
+              "joint_str.parquet", "joint_list.parquet", "joint_bool.parquet", "time_str.parquet",
+              "missing_joint.parquet", "one_frame.parquet", "no_rows.parquet", "dur_text.parquet", "dur_nan.parquet",
+              "dur_tiny.parquet", "dur_huge.parquet", "meta_binary.parquet", "dm_digits.json", "dm_nested.json",
+              "dm_nested_frames.json", "dm_not_json.json", "dm_binary.json", "dm_str.json", "dm_null.json",
+              "dm_nan.json", "dm_inf_angle.json", "dm_tiny_dur.json", "dm_bool.json", "dm_big_int.json"):
+        add(f"read motion {f}", ["read", f"{i}/{f}"])
+    add("read library bogus", ["read", a, "--library", "greek"])
+    add("read distance bogus", ["read", a, "--distance", "miles"])
+    add("read unknown option", ["read", a, "--colour", "red"])
+    add("read no motion", ["read"])
+    add("read two motions", ["read", a, a])
+
     # ---- view
     add("view missing", ["view", "nope.rrd"])
     add("view not rrd", ["view", f"{i}/a_file"])
     add("view empty folder", ["view", f"{i}/motion_dir"])
+    for f in ("text.rrd", "empty.rrd", "random.rrd", "magic_only.rrd", "folder.rrd"):
+        add(f"view {f}", ["view", f"{i}/{f}", "--print-command"])
+    add("view folder of a text .rrd", ["view", f"{i}/fake_recordings", "--print-command"])
+    add("view motion as .rrd", ["view", "A.rrd", "--print-command"], lambda case: shutil.copy(SHIPPED_A, case / "A.rrd"))
     add("view sweep without recordings", ["view", "out/pd-x", "--print-command"], _sweep_folder(None))
     add("view no path", ["view"])
 
@@ -572,7 +623,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0 if all(o.clean for o in outcomes) else 1
 
 
-COMMANDS = ("sweep", "train", "evaluate", "extract", "capture", "report", "query", "view")
+COMMANDS = ("sweep", "train", "evaluate", "spell", "read", "extract", "capture", "report", "query", "view")
 
 
 def _command(o: Outcome) -> str:
