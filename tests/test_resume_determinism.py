@@ -164,8 +164,11 @@ def _rows(folder: Path) -> list[dict]:
 
 
 def _interrupt_at(cmd: list[str], folder: Path, rows: int, sig: int) -> None:
-    # Its own session, so that SIGINT reaches Python as Ctrl-C would (see the resume tests).
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # Its own session, so that SIGINT reaches Python as Ctrl-C would, with SIGINT's default action
+    # restored: a shell starts background jobs (`make test &`, nohup) with SIGINT ignored, and the
+    # child would inherit that (see test_sweep_resume).
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + TIMEOUT_S
     while len(_rows(folder)) < rows:
         if proc.poll() is not None:
