@@ -102,7 +102,11 @@ def _stop_cluster(procs: list[subprocess.Popen], root: Path) -> None:
         except (OSError, ValueError):
             pass  # gone meanwhile, or not ours to read
     for proc in procs:
-        proc.wait(timeout=30)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:  # `ray start --block` waiting on children already killed
+            proc.kill()
+            proc.wait(timeout=30)
 
 
 def _wait_for(address: str, text: str, timeout: float) -> None:
