@@ -115,7 +115,6 @@ class _Scheduler:
                  concurrency: int, progress: SweepProgress, commit: str | None, poll_s: float,
                  cluster: ray_backend.Cluster) -> None:
         self.spec, self.sources, self.store, self.ctx, self.cluster = spec, sources, store, ctx, cluster
-        self.folder = store.folder
         self.concurrency, self.progress, self.commit, self.poll_s = concurrency, progress, commit, poll_s
         self.in_flight: dict[Any, tuple[Source, TrialRequest]] = {}
         self.by_trial: dict[str, tuple[Source, TrialRequest]] = {}
@@ -145,7 +144,7 @@ class _Scheduler:
         ended = utc_now()
         if res.error is None:
             try:  # the trial's files, carried back from its worker, into the sweep folder
-                write_artifacts(self.folder, res.value.artifacts, res.value.values)
+                write_artifacts(self.store.folder, res.value.artifacts, res.value.values)
             except (OSError, SiLaError) as exc:
                 res = ray_backend.TaskOutcome(error=f"writing its files failed: {type(exc).__name__}: {exc}")
         if res.error is not None:

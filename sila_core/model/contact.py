@@ -22,16 +22,8 @@ import pybullet as p
 from scipy.optimize import minimize
 
 from sila_core.errors import ConfigError
-from sila_core.model.hand import (
-    FINGERS,
-    JOINT_LOWER,
-    JOINT_NAMES,
-    JOINT_UPPER,
-    NUM_JOINTS,
-    SEGMENT_LINKS,
-    URDF_PATH,
-    never_touching_pairs,
-)
+from sila_core.model.hand import FINGERS, JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, never_touching_pairs
+from sila_core.sim import HandSim, SimConfig
 
 PALM = "palm"
 LINKS: tuple[str, ...] = (PALM, *SEGMENT_LINKS)
@@ -71,21 +63,17 @@ class Projection:
 
 
 class ContactModel:
-    """The hand's collision geometry in its own PyBullet client."""
+    """The hand's collision geometry: a `HandSim` of its own (self-collision on), never stepped."""
 
     def __init__(self) -> None:
-        self._client = c = p.connect(p.DIRECT)
-        flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
-        self._body = p.loadURDF(str(URDF_PATH), useFixedBase=True, flags=flags, physicsClientId=c)
-        joint_of, link_of, parent_of = {}, {PALM: -1}, {}
-        for j in range(p.getNumJoints(self._body, physicsClientId=c)):
-            info = p.getJointInfo(self._body, j, physicsClientId=c)
-            joint_of[info[1].decode()] = j
-            link_of[info[12].decode()] = j
-            parent_of[j] = info[16]
-        self._joints = [joint_of[n] for n in JOINT_NAMES]
+        self._sim = HandSim(SimConfig(self_collision=True))
+        self._client, self._body = self._sim._client, self._sim.body
+        link_of = {PALM: -1, **dict(zip(HandSim.link_names, self._sim.link_indices, strict=True))}
         self._index = {n: link_of[n] for n in LINKS}
-        self._name = {i: n for n, i in self._index.items()}
+        parent_of = {
+            j: p.getJointInfo(self._body, j, physicsClientId=self._client)[16]
+            for j in range(p.getNumJoints(self._body, physicsClientId=self._client))
+        }
         index = [self._index[n] for n in LINKS]
         apart = set(never_touching_pairs())
         self.pairs: tuple[tuple[str, str], ...] = tuple(
@@ -97,9 +85,7 @@ class ContactModel:
         )
 
     def close(self) -> None:
-        if self._client is not None and p.isConnected(self._client):
-            p.disconnect(self._client)
-        self._client = None  # type: ignore[assignment]
+        self._sim.close()
 
     def __enter__(self) -> ContactModel:
         return self
@@ -107,13 +93,9 @@ class ContactModel:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _set(self, angles: np.ndarray) -> None:
-        for j, v in zip(self._joints, angles, strict=True):
-            p.resetJointState(self._body, j, float(v), physicsClientId=self._client)
-
     def distances(self, angles: np.ndarray, pairs: tuple[tuple[str, str], ...]) -> np.ndarray:
         """Signed surface distance (m) of each pair in that pose: negative where they overlap."""
-        self._set(angles)
+        self._sim.reset(angles)
         out = np.full(len(pairs), _FAR)
         for k, (a, b) in enumerate(pairs):
             points = p.getClosestPoints(
