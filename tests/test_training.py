@@ -305,6 +305,20 @@ def test_cli_train_then_evaluate_policy(tmp_path: Path, capsys) -> None:
     assert json.loads(capsys.readouterr().out)["total"] == pytest.approx(final, abs=1e-9)
 
 
+def test_cli_train_env_workers(tmp_path: Path, capsys) -> None:
+    from orchestrator.cli import build_parser
+    from orchestrator.commands.train import _checked_config
+
+    argv = ["train", str(MOTION_PATH), "--n-envs", "4", "--env-workers", "2"]
+    assert _checked_config(build_parser().parse_args(argv)).env_workers == 2
+    assert _checked_config(build_parser().parse_args(argv[:2])).env_workers == 0  # the preset's
+    bad = tmp_path / "bad"
+    assert main(["train", str(MOTION_PATH), "--n-envs", "2", "--env-workers", "3", "--out", str(bad), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "env_workers" in err and err.count("\n") == 1, err
+    assert not bad.exists()
+
+
 @pytest.mark.parametrize(("algo", "per_joint_actor"), [("ppo", None), ("ppo", (16,)), ("sac", None), ("sac", (16,))])
 def test_policy_controller_action_is_sb3_predict(motion, algo: str, per_joint_actor) -> None:
     """The controller computes the mean action itself (predict's overhead dominated evaluations)."""

@@ -36,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="env steps to train (default: the preset's, 200000)")
     p.add_argument("--seed", type=number(0, SEED_MAX, integer=True), default=0, help="random seed (default 0)")
     p.add_argument("--n-envs", type=number(1, 256, integer=True), default=None, help="parallel envs (default: the preset's)")
+    p.add_argument("--env-workers", type=number(0, 256, integer=True), default=None,
+                   help="worker processes that step the training envs through shared memory "
+                        "(default: the preset's, 0 = in this process)")
     p.add_argument("--eval-every", type=number(1, STEPS_MAX, integer=True), default=None,
                    help="env steps between evaluations (default: the preset's)")
     p.add_argument("--hidden", default=None, help="MLP hidden sizes, comma-separated, e.g. 1024,512")
@@ -56,6 +59,8 @@ def _overrides(args: argparse.Namespace) -> dict:
         over["total_steps"] = args.steps
     if args.n_envs is not None:
         over["n_envs"] = args.n_envs
+    if args.env_workers is not None:
+        over["env_workers"] = args.env_workers
     if args.eval_every is not None:
         over["eval_every"] = args.eval_every
     if args.hidden:
