@@ -6,8 +6,8 @@
   a plain PCC.
 - hyperparameter: best and worst trials with their parameters, each parameter's PCC with the reward,
   learning curves.
-- grid: Table II (retargeting, PPO mean +- std, SAC mean +- std per letter) and learning curves
-  over seeds per letter and algorithm.
+- grid: Table II (retargeting, PPO mean +- std, SAC mean +- std per letter, the paper's beside each)
+  and per-step reward curves over seeds per letter and algorithm.
 """
 
 from __future__ import annotations
@@ -28,6 +28,15 @@ from sila_core.errors import ConfigError
 
 REPORT_FILE = "report.md"
 PAPER_PD = {"kp": 0.22, "kd": 0.87, "pcc_kp": 0.51, "pcc_kd": -0.49}  # Tavella et al., [0, 1] sweep
+# Tavella et al., Table II (the authors' motions, 10 seeds): retargeting, (mean, std) of PPO and SAC.
+PAPER_TABLE_II: dict[str, dict[str, Any]] = {
+    "A": {"retargeting": 1905, "ppo": (1700, 106), "sac": (1661, 62)},
+    "B": {"retargeting": 1941, "ppo": (1920, 35), "sac": (1878, 186)},
+    "C": {"retargeting": 1899, "ppo": (1833, 37), "sac": (1873, 34)},
+    "D": {"retargeting": 1876, "ppo": (1828, 32), "sac": (1887, 19)},
+    "E": {"retargeting": 1915, "ppo": (1705, 87), "sac": (1803, 98)},
+    "F": {"retargeting": 1915, "ppo": (1893, 38), "sac": (1929, 57)},
+}
 
 
 def pearson(x: np.ndarray, y: np.ndarray) -> float:
@@ -217,39 +226,53 @@ def grid_section(folder: Path, spec: dict[str, Any], trials: list[dict[str, Any]
     letters = sorted({t["letter"] for t in trials if t["letter"]})
     algos = [a for a in ("ppo", "sac") if any(t["algo"] == a for t in trials)]
     rows = []
+    retargeting: dict[str, float] = {}
     for letter in letters:
+        paper = PAPER_TABLE_II.get(letter, {})
         row: list[Any] = [letter]
         rt = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == "retargeting"]
-        row.append(rt[0] if rt else None)
+        row += [rt[0] if rt else None, paper.get("retargeting", "--")]
+        if rt:
+            retargeting[letter] = rt[0]
         for algo in algos:
             vals = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == algo]
             row.append(f"{np.mean(vals):.1f} ± {np.std(vals):.1f} (n={len(vals)})" if vals else "--")
+            row.append(f"{paper[algo][0]} ± {paper[algo][1]}" if algo in paper else "--")
         rows.append(row)
     steps = (spec.get("grid") or {}).get("eval_steps", 2000)
+    header = ["letter", "retargeting", "paper"]
+    for algo in algos:
+        header += [f"{algo.upper()} mean ± std", "paper"]
     text = [f"## Table II: {steps}-step cumulative reward per letter", "",
-            _md_table(["letter", "retargeting", *[f"{a.upper()} mean ± std" for a in algos]], rows)]
+            "Each `paper` column is Tavella et al.'s Table II (the authors' motions A-F, 10 seeds) beside "
+            "the column before it.", "", _md_table(header, rows)]
     if curves:
-        _grid_curves(folder / "grid_curves.png", curves, letters, algos)
-        text += ["", "![learning curves over seeds](grid_curves.png)"]
+        _grid_curves(folder / "grid_curves.png", curves, letters, algos, steps, retargeting)
+        text += ["", "![per-step reward over seeds](grid_curves.png)"]
     return "\n".join(text)
 
 
-def _grid_curves(path: Path, curves: list[dict[str, Any]], letters: list[str], algos: list[str]) -> None:
+def _grid_curves(path: Path, curves: list[dict[str, Any]], letters: list[str], algos: list[str], eval_steps: int,
+                 retargeting: dict[str, float]) -> None:
+    """Per-step reward (the evaluation's total / its steps) against env steps, one panel a letter,
+    as in the paper's learning-curve figure; retargeting as a dashed line."""
     plt = _plt()
     cols = min(3, len(letters))
     rows = math.ceil(len(letters) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 3.2 * rows), squeeze=False)
     for ax, letter in zip(axes.ravel(), letters, strict=False):
         for algo in algos:
-            pts = [(c["env_steps"], c["reward"]) for c in curves if c["letter"] == letter and c["algo"] == algo]
+            pts = [(c["env_steps"], c["reward"] / eval_steps) for c in curves if c["letter"] == letter and c["algo"] == algo]
             if not pts:
                 continue
             steps, mean, std, _ = _mean_std_by_step(pts)
             ax.plot(steps, mean, label=f"{algo} (mean over seeds)")
             ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+        if letter in retargeting:
+            ax.axhline(retargeting[letter] / eval_steps, color="k", linestyle="--", linewidth=0.8, label="retargeting")
         ax.set_title(f"letter {letter}")
         ax.set_xlabel("env steps")
-        ax.set_ylabel("2000-step reward")
+        ax.set_ylabel("per-step reward")
         ax.legend(fontsize=7)
     for ax in axes.ravel()[len(letters):]:
         ax.axis("off")

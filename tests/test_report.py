@@ -77,8 +77,8 @@ def test_grid_report_prints_table_ii(tmp_path: Path):
                 store.add(_rec(spec, "grid", tid, base + 10 * seed, letter=letter, algo=algo, seed=seed),
                           _curve(spec, tid, [1800.0, base + 10 * seed], letter=letter, algo=algo, seed=seed))
     text = write_report(folder).read_text()
-    assert "| letter | retargeting | PPO mean ± std | SAC mean ± std |" in text
-    assert "| A | 1900 | 1955.0 ± 5.0 (n=2) | 1855.0 ± 5.0 (n=2) |" in text
+    assert "| letter | retargeting | paper | PPO mean ± std | paper | SAC mean ± std | paper |" in text
+    assert "| A | 1900 | 1905 | 1955.0 ± 5.0 (n=2) | 1700 ± 106 | 1855.0 ± 5.0 (n=2) | 1661 ± 62 |" in text
     assert (folder / "grid_curves.png").exists()
 
 
