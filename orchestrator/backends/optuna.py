@@ -42,6 +42,9 @@ optuna.logging.set_verbosity(optuna.logging.WARNING)  # one INFO line per trial 
 TRIAL_ID_ATTR = "sila_trial_id"
 INDEX_ATTR = "sila_index"
 TPE_STARTUP_TRIALS = 10  # Optuna's default: random draws before TPE models the results
+# Asks in a row that may return points already completed before one is trained anyway (a small
+# space can be used up).
+MAX_REPEATED_ASKS = 20
 
 
 def sampler_seed(seed: int, index: int) -> int:
@@ -217,10 +220,25 @@ class OptunaStudy:
         else:
             self.study.tell(number, state=TrialState.FAIL, skip_if_finished=True)
 
+    def _completed_value(self, params: dict[str, Any]) -> float | None:
+        """The objective of an issued trial with exactly these parameters that completed, if any."""
+        for t in self.study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
+            if TRIAL_ID_ATTR in t.user_attrs and t.params == params:
+                return float(t.value)  # type: ignore[arg-type]
+        return None
+
     def ask(self) -> Asked:
         index = self._next_index
         self.study.sampler = self._sampler(index)
-        trial = self.study.ask(self.distributions)
+        for attempt in range(MAX_REPEATED_ASKS):
+            trial = self.study.ask(self.distributions)
+            value = None if INDEX_ATTR in trial.user_attrs else self._completed_value(trial.params)
+            if value is None or attempt == MAX_REPEATED_ASKS - 1:
+                break
+            # TPE re-proposes points of a categorical space. A trial's seeds are fixed, so a point
+            # trained to completion gives the same objective again: tell TPE that value (as a trial
+            # of no id, which trials.parquet does not list) and ask again instead of training it.
+            self.study.tell(trial.number, value)
         if INDEX_ATTR in trial.user_attrs:  # an enqueued re-run keeps its index and id
             index = int(trial.user_attrs[INDEX_ATTR])
             tid = str(trial.user_attrs.get(TRIAL_ID_ATTR, self.trial_id(index)))
