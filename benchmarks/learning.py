@@ -215,7 +215,7 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=10.0, help="wall-clock budget per run (default 10)")
     ap.add_argument("--eval-every", type=int, default=10_000, help="env steps between evaluations (default 10000)")
     ap.add_argument("--n-envs", type=int, default=None, help="override the preset's number of envs")
-    ap.add_argument("--preset", default="fast", choices=["fast", "paper"])
+    ap.add_argument("--preset", default="fast", choices=["fast", "paper", "paper-tuned"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time, each in its own process (default 1)")
     ap.add_argument("--max-steps", type=int, default=5_000_000, help="step cap per run (the budget usually ends it)")
     ap.add_argument("--self-collision", choices=("on", "off"), default="on",

@@ -24,7 +24,8 @@ def test_every_section_names_a_command_and_an_existing_artifact() -> None:
     assert sections
     for section in sections:
         title = section.splitlines()[0]
-        assert re.search(r"python benchmarks/\w+\.py", section), f"{title}: no regenerating command"
+        command = r"python benchmarks/\w+\.py|sila-orchestrate sweep sweeps/[\w.-]+\.yaml"
+        assert re.search(command, section), f"{title}: no regenerating command"
         artifacts = re.findall(r"`(docs/results/[\w./-]+)`", section)
         assert artifacts, f"{title}: no committed artifact"
         for path in artifacts:

@@ -19,7 +19,7 @@ from sila_core.learning.motion_mix import MotionMix
 from sila_core.learning.sb3_ranges import check_sb3_params
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
-PRESETS: tuple[str, ...] = ("fast", "paper", "spell")
+PRESETS: tuple[str, ...] = ("fast", "paper", "paper-tuned", "spell")
 
 # SB3 constructor keyword arguments a config may set (SB3 2.9). SiLa sets policy, env, seed,
 # device, verbose and policy_kwargs itself.
@@ -184,12 +184,15 @@ class TrainConfig:
     @classmethod
     def from_preset(cls, algo: str, preset: str = "fast", **overrides: Any) -> TrainConfig:
         """The preset's values, then `overrides` (algo_params, env and train_reward merge key by key)."""
-        from sila_core.learning.presets import preset_values
+        from sila_core.learning.presets import PRESET_VALUES, preset_values
 
         if algo not in ALGOS:
             raise ConfigError(f"algo: {shown(algo)}, expected one of {', '.join(ALGOS)}")
         if preset not in PRESETS:
             raise ConfigError(f"preset: {shown(preset)}, expected one of {', '.join(PRESETS)}")
+        if (algo, preset) not in PRESET_VALUES:
+            have = [p for p in PRESETS if (algo, p) in PRESET_VALUES]
+            raise ConfigError(f"preset: {preset!r} is not defined for {algo}, expected one of {', '.join(have)}")
         base = preset_values(algo, preset)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - known)

@@ -31,6 +31,15 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         # The authors' PPO values; log_std_init is SB3's default (their code sets none).
         "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
     },
+    # The paper's formulation with the values the PPO search found (sweeps/ppo.yaml, best trial on the
+    # authors' tuning motion); 256/256 and 8 envs are that search's fixed values (docs/presets.md).
+    ("ppo", "paper-tuned"): {
+        **_PAPER_COMMON,
+        "hidden_sizes": (256, 256),
+        "n_envs": 8,
+        "algo_params": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 512, "n_epochs": 5, "gamma": 0.95,
+                        "log_std_init": -1.0, "weight_decay": 1e-4},
+    },
     ("sac", "paper"): {
         **_PAPER_COMMON,
         # The paper gives no SAC values: SB3's SAC, except 8 updates per 64 transitions (SB3's
