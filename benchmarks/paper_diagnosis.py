@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -51,19 +50,19 @@ VARIANTS = ("W", "paper_lr", "log_std_0", "no_obs_norm", "episode_500", "fixed_s
 
 def variant_config(name: str, steps: int, eval_every: int, seed: int) -> TrainConfig:
     params = dict(W_PARAMS)
+    overrides: dict[str, Any] = {}
     if name == "paper_lr":
         params["learning_rate"] = 3e-6
     if name == "log_std_0":
         params["log_std_init"] = 0.0
-    config = TrainConfig.from_preset("ppo", "paper", hidden_sizes=(256, 256), n_envs=8, total_steps=steps,
-                                     eval_every=eval_every, seed=seed, algo_params=params)
     if name == "no_obs_norm":
-        config = replace(config, normalize_observations=False)
+        overrides["normalize_observations"] = False
     if name == "episode_500":
-        config = replace(config, env=replace(config.env, episode_steps=500))
+        overrides["env"] = {"episode_steps": 500}
     if name == "fixed_start":
-        config = replace(config, env=replace(config.env, random_start=False))
-    return config
+        overrides["env"] = {"random_start": False}
+    return TrainConfig.from_preset("ppo", "paper", hidden_sizes=(256, 256), n_envs=8, total_steps=steps,
+                                   eval_every=eval_every, seed=seed, algo_params=params, **overrides)
 
 
 class _UpdateRecorder(KVWriter):
