@@ -5,6 +5,10 @@ For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A) prints 
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
 and train/env, for the envs in this process (workers 0) and in worker processes (--workers).
+The learner's arithmetic alone is timed too (`learner`: the policy's forward at the rollout's
+batch and the update's forward, backward and optimiser steps at the preset's minibatch sizes,
+per env step, with none of SB3's bookkeeping): env / (env + learner) is the best train/env any
+training loop around these networks and update counts reaches on this host.
 Rounds alternate between the variants and the best round of each counts, so machine load
 affects them alike; the bare PyBullet rate of the same run is printed first (env_throughput).
 
@@ -17,6 +21,7 @@ import argparse
 import os
 import time
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -94,6 +99,91 @@ def train_rate(config: TrainConfig, workers: int, seconds: float) -> float:
         venv.close()
 
 
+def _timed(fn: Any, seconds: float) -> float:
+    """Seconds per call of fn, best of a few repeats of a batch lasting about `seconds` / 3."""
+    fn()
+    t0, n = time.perf_counter(), 0
+    while time.perf_counter() - t0 < seconds / 6:
+        fn()
+        n += 1
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
+def learner_us(config: TrainConfig, seconds: float) -> float:
+    """Microseconds of learner arithmetic per env step for `config`'s networks and update counts."""
+    import torch
+    import torch.nn.functional as F
+
+    torch.set_num_threads(1)
+    venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
+    try:
+        model = build_model(config, venv)
+    finally:
+        venv.close()
+    p, policy = config.algo_params, model.policy
+    obs_dim, act_dim, n_envs = venv.observation_space.shape[0], venv.action_space.shape[0], config.n_envs
+    gen = torch.Generator().manual_seed(0)
+    rollout_obs = torch.randn(n_envs, obs_dim, generator=gen)
+    batch = int(p["batch_size"])
+    obs, act = torch.randn(batch, obs_dim, generator=gen), torch.randn(batch, act_dim, generator=gen).clamp(-1, 1)
+    if config.algo == "ppo":
+        def act_step() -> None:
+            with torch.no_grad():
+                policy(rollout_obs)
+
+        adv, ret, old_logp = torch.randn(batch, generator=gen), torch.randn(batch, generator=gen), torch.zeros(batch)
+
+        def update() -> None:  # PPO.train's arithmetic for one minibatch
+            values, log_prob, entropy = policy.evaluate_actions(obs, act)
+            ratio = torch.exp(log_prob - old_logp)
+            a = (adv - adv.mean()) / (adv.std() + 1e-8)
+            pg = -torch.min(a * ratio, a * torch.clamp(ratio, 0.8, 1.2)).mean()
+            loss = pg + 0.5 * F.mse_loss(ret, values.flatten()) - 0.0 * entropy.mean()
+            policy.optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), 0.5)
+            policy.optimizer.step()
+
+        rollout = int(p["n_steps"]) * n_envs
+        updates = int(p["n_epochs"]) * (rollout // batch)
+        return 1e6 * (int(p["n_steps"]) * _timed(act_step, seconds) + updates * _timed(update, seconds)) / rollout
+
+    from stable_baselines3.common.utils import polyak_update
+
+    actor, critic, target = model.actor, model.critic, model.critic_target
+    rew, done = torch.randn(batch, 1, generator=gen), torch.zeros(batch, 1)
+
+    def act_step() -> None:
+        with torch.no_grad():
+            actor(rollout_obs, deterministic=False)
+
+    def update() -> None:  # SAC.train's arithmetic for one gradient step (fixed ent_coef)
+        actions_pi, log_prob = actor.action_log_prob(obs)
+        with torch.no_grad():
+            next_a, next_logp = actor.action_log_prob(obs)
+            next_q = torch.min(torch.cat(target(obs, next_a), dim=1), dim=1, keepdim=True)[0] - 0.01 * next_logp.reshape(-1, 1)
+            target_q = rew + (1 - done) * 0.95 * next_q
+        critic_loss = 0.5 * sum(F.mse_loss(q, target_q) for q in critic(obs, act))
+        critic.optimizer.zero_grad()
+        critic_loss.backward()
+        critic.optimizer.step()
+        min_q = torch.min(torch.cat(critic(obs, actions_pi), dim=1), dim=1, keepdim=True)[0]
+        actor_loss = (0.01 * log_prob.reshape(-1, 1) - min_q).mean()
+        actor.optimizer.zero_grad()
+        actor_loss.backward()
+        actor.optimizer.step()
+        polyak_update(critic.parameters(), target.parameters(), float(p.get("tau", 0.005)))
+
+    per_step = int(p["gradient_steps"]) / (int(p["train_freq"]) * n_envs)  # gradient steps per env step
+    return 1e6 * (_timed(act_step, seconds) / n_envs + per_step * _timed(update, seconds))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
@@ -115,6 +205,9 @@ def main() -> None:
                     key = (algo, kind, workers)
                     best[key] = max(best.get(key, 0.0), fn(config, workers, seconds))
                     print(f"  {algo} {kind} workers={workers}: {best[key]:.0f} env steps/s", flush=True)
+            key = (algo, "learner", 0)
+            best[key] = min(best.get(key, float("inf")), learner_us(config, args.seconds / 2))
+            print(f"  {algo} learner arithmetic: {best[key]:.0f} us per env step", flush=True)
     print(f"\n{'algo':>5} {'workers':>7} {'env/s':>7} {'vec/s':>7} {'train/s':>8} {'train/env':>10} {'vs workers=1':>13}")
     for algo in args.algos:
         env = best[(algo, "env", 0)]
@@ -123,6 +216,11 @@ def main() -> None:
             one = best.get((algo, "train", 1))
             rel = f"{train / one:.2f}x train, {vec / best[(algo, 'vec', 1)]:.2f}x vec" if one and workers > 1 else ""
             print(f"{algo:>5} {workers:>7} {env:>7.0f} {vec:>7.0f} {train:>8.0f} {train / env:>10.2f} {rel:>13}")
+    print(f"\n{'algo':>5} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}")
+    for algo in args.algos:
+        env_us, learner = 1e6 / best[(algo, "env", 0)], best[(algo, "learner", 0)]
+        print(f"{algo:>5} {env_us:>7.0f} {learner:>11.0f} {env_us / (env_us + learner):>15.2f} "
+              f"{best[(algo, 'train', 0)] / best[(algo, 'env', 0)] if 0 in args.workers else float('nan'):>22.2f}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
