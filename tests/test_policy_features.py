@@ -44,3 +44,23 @@ def test_layouts_name_each_feature_set_apart() -> None:
     layouts = {observation_layout(f) for f in FEATURE_SETS}
     assert len(layouts) == len(FEATURE_SETS)
     assert observation_size("none") == OBS_SIZE and observation_size("tracking") == 1 + 3 * NUM_JOINTS
+
+
+
+def test_phase_fourier_is_the_observation_then_the_phase_on_a_fourier_basis(motion) -> None:
+    from sila_core.learning.features import PHASE_FREQUENCIES
+
+    raw = ImitationEnv(motion, EnvConfig(episode_steps=50))
+    env = FeatureWrapper(ImitationEnv(motion, EnvConfig(episode_steps=50)), "phase_fourier")
+    raw_obs, _ = raw.reset(seed=5)
+    obs, _ = env.reset(seed=5)
+    rng = np.random.default_rng(0)
+    for _ in range(7):
+        action = rng.uniform(-1, 1, NUM_JOINTS).astype(np.float32)
+        raw_obs, *_ = raw.step(action)
+        obs, *_ = env.step(action)
+    assert obs.shape == (OBS_SIZE + 2 * PHASE_FREQUENCIES,)
+    np.testing.assert_array_equal(obs[:OBS_SIZE], raw_obs)
+    angles = 2 * np.pi * np.arange(1, PHASE_FREQUENCIES + 1) * float(raw_obs[0])
+    np.testing.assert_allclose(obs[OBS_SIZE:OBS_SIZE + PHASE_FREQUENCIES], np.sin(angles), atol=1e-6)
+    np.testing.assert_allclose(obs[OBS_SIZE + PHASE_FREQUENCIES:], np.cos(angles), atol=1e-6)

@@ -56,7 +56,8 @@ def test_presets_resolve_and_paper_is_the_authors_formulation() -> None:
 def test_paper_tuned_stays_in_the_paper_formulation() -> None:
     paper, tuned = TrainConfig.from_preset("ppo", "paper"), TrainConfig.from_preset("ppo", "paper-tuned")
     assert tuned.env == paper.env and tuned.env.action_mode == "absolute" and tuned.env.feedback_gain == 0
-    assert tuned.train_reward is None and tuned.policy_features == "none" and tuned.per_joint_actor is None
+    # The paper's observation, then its phase on a Fourier basis (test_policy_features.py).
+    assert tuned.train_reward is None and tuned.policy_features == "phase_fourier" and tuned.per_joint_actor is None
     assert tuned.algo_params["learning_rate"] > paper.algo_params["learning_rate"]
     with pytest.raises(ConfigError, match="not defined for sac, expected one of fast, paper, spell"):
         TrainConfig.from_preset("sac", "paper-tuned")

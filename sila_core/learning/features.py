@@ -16,6 +16,10 @@ Feature sets:
     tracking_no_phase
                the same with the phase held at 0: nothing in it identifies a particular motion,
                so one policy can follow motions it has never seen (words, for example)
+    phase_fourier
+               the env's observation, then sin and cos of 2 pi k phase for k = 1..PHASE_FREQUENCIES:
+               the paper's input with its phase spread over a Fourier basis, so that targets that
+               change sharply with phase are within an MLP's easy reach
 """
 
 from __future__ import annotations
@@ -29,14 +33,17 @@ from sila_core.env import OBS_SIZE, ImitationEnv
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.model.step_kernel import tracking_features
 
-FEATURE_SETS: tuple[str, ...] = ("none", "tracking", "tracking_no_phase")
+FEATURE_SETS: tuple[str, ...] = ("none", "tracking", "tracking_no_phase", "phase_fourier")
+PHASE_FREQUENCIES = 8
+_FREQS = 2.0 * np.pi * np.arange(1, PHASE_FREQUENCIES + 1)
 # The sets with per-joint channels (the per-joint actor and pooled scales read them).
 TRACKING_SETS: tuple[str, ...] = ("tracking", "tracking_no_phase")
 # Per feature set: which env observation values the policy keeps, and whether the two reference
 # vectors (2 x NUM_JOINTS values) follow them. "tracking" keeps the phase and the velocities.
 _KEPT: dict[str, Any] = {"none": slice(None), "tracking": np.r_[0, 1 + NUM_JOINTS : 1 + 2 * NUM_JOINTS]}
 _KEPT["tracking_no_phase"] = _KEPT["tracking"]
-_EXTRA = {"none": 0, "tracking": 2 * NUM_JOINTS, "tracking_no_phase": 2 * NUM_JOINTS}
+_KEPT["phase_fourier"] = slice(None)
+_EXTRA = {"none": 0, "tracking": 2 * NUM_JOINTS, "tracking_no_phase": 2 * NUM_JOINTS, "phase_fourier": 2 * PHASE_FREQUENCIES}
 # Where each joint's values sit in the "tracking" inputs (sila_core.learning.policies reads them):
 # the phase, then per joint its velocity, reference pose - angle, and reference velocity.
 TRACKING_PHASE_INDEX = 0
@@ -58,6 +65,8 @@ def observation_layout(features: str) -> str:
         return f"sila-tracking-v1/{observation_size(features)}"
     if features == "tracking_no_phase":
         return f"sila-tracking-no-phase-v1/{observation_size(features)}"
+    if features == "phase_fourier":
+        return f"sila-obs-phase-fourier-v1/{observation_size(features)}"
     return f"sila-obs-v1/{OBS_SIZE}"
 
 
@@ -65,6 +74,9 @@ def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str
     obs = np.asarray(observation, dtype=np.float32)
     if features == "none":
         return obs
+    if features == "phase_fourier":
+        angles = _FREQS * float(obs[0])
+        return np.concatenate([obs, np.sin(angles), np.cos(angles)]).astype(np.float32)
     # The reference at the next control time: the env computed it with its last measurement.
     ref_pose, ref_vel = env.next_reference(copy=False)
     out = np.empty(_SIZES[features], dtype=np.float32)

@@ -37,6 +37,9 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         **_PAPER_COMMON,
         "hidden_sizes": (256, 256),
         "n_envs": 8,
+        # The observation with its phase also on a Fourier basis: from the scalar phase alone the
+        # policy learns a feedback law of the state that ignores the phase (docs/presets.md).
+        "policy_features": "phase_fourier",
         "algo_params": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 512, "n_epochs": 5, "gamma": 0.95,
                         "log_std_init": -1.0, "weight_decay": 1e-4},
     },
