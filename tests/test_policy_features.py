@@ -64,3 +64,16 @@ def test_phase_fourier_is_the_observation_then_the_phase_on_a_fourier_basis(moti
     angles = 2 * np.pi * np.arange(1, PHASE_FREQUENCIES + 1) * float(raw_obs[0])
     np.testing.assert_allclose(obs[OBS_SIZE:OBS_SIZE + PHASE_FREQUENCIES], np.sin(angles), atol=1e-6)
     np.testing.assert_allclose(obs[OBS_SIZE + PHASE_FREQUENCIES:], np.cos(angles), atol=1e-6)
+
+
+def test_a_phase_fourier_policy_saves_loads_and_scores_the_same(motion, tmp_path) -> None:
+    from train_helpers import tiny
+
+    from sila_core.learning import train
+    from sila_core.learning.checkpoints import evaluate_policy, load_policy
+
+    cfg = tiny(total_steps=512, eval_every=10_000, policy_features="phase_fourier", per_joint_actor=None,
+               pool_joint_scales=False, env={"action_mode": "absolute", "feedback_gain": 0.0, "episode_steps": 200})
+    result = train(cfg, motion, tmp_path)
+    assert load_policy(result.model_path).features == "phase_fourier"
+    assert evaluate_policy(result.model_path, motion, cfg.eval_steps).total == result.final_reward
