@@ -246,6 +246,27 @@ def grid_section(folder: Path, spec: dict[str, Any], trials: list[dict[str, Any]
     text = [f"## Table II: {steps}-step cumulative reward per letter", "",
             "Each `paper` column is Tavella et al.'s Table II (the authors' motions A-F, 10 seeds) beside "
             "the column before it.", "", _md_table(header, rows)]
+    # Medians: the final policy's score, and each run's best evaluation (the best_model.zip that
+    # training keeps), since a policy's score swings between evaluations.
+    best: dict[str, float] = {}
+    for c in curves:
+        best[c["trial_id"]] = max(best.get(c["trial_id"], -math.inf), float(c["reward"]))
+    median_rows = []
+    for letter in letters:
+        paper = PAPER_TABLE_II.get(letter, {})
+        row = [letter]
+        for algo in algos:
+            runs = [t for t in done if t["letter"] == letter and t["algo"] == algo]
+            finals = [t["objective"] for t in runs]
+            bests = [best[t["trial_id"]] for t in runs if t["trial_id"] in best]
+            row.append(f"{np.median(finals):.1f}" if finals else "--")
+            row.append(f"{np.median(bests):.1f}" if bests else "--")
+            row.append(paper[algo][0] if algo in paper else "--")
+        median_rows.append(row)
+    median_header = ["letter"]
+    for algo in algos:
+        median_header += [f"{algo.upper()} median final", f"{algo.upper()} median best evaluation", "paper mean"]
+    text += ["", "### Medians over seeds", "", _md_table(median_header, median_rows)]
     if curves:
         _grid_curves(folder / "grid_curves.png", curves, letters, algos, steps, retargeting)
         text += ["", "![per-step reward over seeds](grid_curves.png)"]

@@ -75,10 +75,13 @@ def test_grid_report_prints_table_ii(tmp_path: Path):
             for seed in (0, 1):
                 tid = f"{letter}-{algo}-s{seed}"
                 store.add(_rec(spec, "grid", tid, base + 10 * seed, letter=letter, algo=algo, seed=seed),
-                          _curve(spec, tid, [1800.0, base + 10 * seed], letter=letter, algo=algo, seed=seed))
+                          _curve(spec, tid, [1800.0, base + 10 * seed + 20, base + 10 * seed], letter=letter, algo=algo,
+                                 seed=seed))
     text = write_report(folder).read_text()
     assert "| letter | retargeting | paper | PPO mean ± std | paper | SAC mean ± std | paper |" in text
     assert "| A | 1900 | 1905 | 1955.0 ± 5.0 (n=2) | 1700 ± 106 | 1855.0 ± 5.0 (n=2) | 1661 ± 62 |" in text
+    # Medians of the final scores and of each run's best evaluation (the curve peaks 20 above the end).
+    assert "| A | 1955.0 | 1975.0 | 1700 | 1855.0 | 1875.0 | 1661 |" in text
     assert (folder / "grid_curves.png").exists()
 
 
