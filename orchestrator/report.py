@@ -225,47 +225,40 @@ def grid_section(folder: Path, spec: dict[str, Any], trials: list[dict[str, Any]
     done = [t for t in trials if t["status"] == "complete" and t["objective"] is not None]
     letters = sorted({t["letter"] for t in trials if t["letter"]})
     algos = [a for a in ("ppo", "sac") if any(t["algo"] == a for t in trials)]
-    rows = []
+    # Each run's best evaluation (the best_model.zip that training keeps): a policy's score
+    # swings between evaluations, so the medians table gives it beside the final score.
+    best: dict[str, float] = {}
+    for c in curves:
+        best[c["trial_id"]] = max(best.get(c["trial_id"], -math.inf), float(c["reward"]))
+    rows, median_rows = [], []
     retargeting: dict[str, float] = {}
     for letter in letters:
         paper = PAPER_TABLE_II.get(letter, {})
         row: list[Any] = [letter]
+        median_row: list[Any] = [letter]
         rt = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == "retargeting"]
         row += [rt[0] if rt else None, paper.get("retargeting", "--")]
         if rt:
             retargeting[letter] = rt[0]
         for algo in algos:
-            vals = [t["objective"] for t in done if t["letter"] == letter and t["algo"] == algo]
+            runs = [t for t in done if t["letter"] == letter and t["algo"] == algo]
+            vals = [t["objective"] for t in runs]
+            bests = [best[t["trial_id"]] for t in runs if t["trial_id"] in best]
             row.append(f"{np.mean(vals):.1f} ± {np.std(vals):.1f} (n={len(vals)})" if vals else "--")
             row.append(f"{paper[algo][0]} ± {paper[algo][1]}" if algo in paper else "--")
+            median_row.append(f"{np.median(vals):.1f}" if vals else "--")
+            median_row.append(f"{np.median(bests):.1f}" if bests else "--")
+            median_row.append(paper[algo][0] if algo in paper else "--")
         rows.append(row)
+        median_rows.append(median_row)
     steps = (spec.get("grid") or {}).get("eval_steps", 2000)
-    header = ["letter", "retargeting", "paper"]
+    header, median_header = ["letter", "retargeting", "paper"], ["letter"]
     for algo in algos:
         header += [f"{algo.upper()} mean ± std", "paper"]
+        median_header += [f"{algo.upper()} median final", f"{algo.upper()} median best evaluation", "paper mean"]
     text = [f"## Table II: {steps}-step cumulative reward per letter", "",
             "Each `paper` column is Tavella et al.'s Table II (the authors' motions A-F, 10 seeds) beside "
             "the column before it.", "", _md_table(header, rows)]
-    # Medians: the final policy's score, and each run's best evaluation (the best_model.zip that
-    # training keeps), since a policy's score swings between evaluations.
-    best: dict[str, float] = {}
-    for c in curves:
-        best[c["trial_id"]] = max(best.get(c["trial_id"], -math.inf), float(c["reward"]))
-    median_rows = []
-    for letter in letters:
-        paper = PAPER_TABLE_II.get(letter, {})
-        row = [letter]
-        for algo in algos:
-            runs = [t for t in done if t["letter"] == letter and t["algo"] == algo]
-            finals = [t["objective"] for t in runs]
-            bests = [best[t["trial_id"]] for t in runs if t["trial_id"] in best]
-            row.append(f"{np.median(finals):.1f}" if finals else "--")
-            row.append(f"{np.median(bests):.1f}" if bests else "--")
-            row.append(paper[algo][0] if algo in paper else "--")
-        median_rows.append(row)
-    median_header = ["letter"]
-    for algo in algos:
-        median_header += [f"{algo.upper()} median final", f"{algo.upper()} median best evaluation", "paper mean"]
     text += ["", "### Medians over seeds", "", _md_table(median_header, median_rows)]
     if curves:
         _grid_curves(folder / "grid_curves.png", curves, letters, algos, steps, retargeting)

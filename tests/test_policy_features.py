@@ -46,7 +46,6 @@ def test_layouts_name_each_feature_set_apart() -> None:
     assert observation_size("none") == OBS_SIZE and observation_size("tracking") == 1 + 3 * NUM_JOINTS
 
 
-
 def test_phase_fourier_is_the_observation_then_the_phase_on_a_fourier_basis(motion) -> None:
     from sila_core.learning.features import PHASE_FREQUENCIES
 
