@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+import timeit
 from dataclasses import replace
 from typing import Any
 
@@ -100,19 +101,11 @@ def train_rate(config: TrainConfig, workers: int, seconds: float) -> float:
 
 
 def _timed(fn: Any, seconds: float) -> float:
-    """Seconds per call of fn, best of a few repeats of a batch lasting about `seconds` / 3."""
-    fn()
-    t0, n = time.perf_counter(), 0
-    while time.perf_counter() - t0 < seconds / 6:
-        fn()
-        n += 1
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / n)
-    return best
+    """Seconds per call of fn: the best of 3 batches of calls, each batch about `seconds` / 6 long."""
+    timer = timeit.Timer(fn)
+    n, t = timer.autorange()  # also the warm-up call(s)
+    n = max(n, int(n * seconds / 6 / t))
+    return min(timer.repeat(3, n)) / n
 
 
 def learner_us(config: TrainConfig, seconds: float) -> float:
