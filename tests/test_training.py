@@ -63,6 +63,34 @@ def test_paper_tuned_stays_in_the_paper_formulation() -> None:
         TrainConfig.from_preset("sac", "paper-tuned")
 
 
+@pytest.mark.parametrize(("algo", "per_joint_actor"), [("ppo", (8,)), ("ppo", None), ("sac", (8,)), ("sac", None)])
+@pytest.mark.parametrize("activation", ["relu", "tanh"])
+def test_activation_is_the_nonlinearity_of_every_hidden_layer(motion, algo: str, per_joint_actor, activation: str) -> None:
+    from torch import nn
+
+    from sila_core.learning.algorithms import build_model, make_vec_env
+
+    features = "tracking" if per_joint_actor else "none"
+    cfg = tiny(algo=algo, activation=activation, per_joint_actor=per_joint_actor, policy_features=features,
+               pool_joint_scales=bool(per_joint_actor), hidden_sizes=(8, 8))
+    venv = make_vec_env(cfg, motion)
+    try:
+        policy = build_model(cfg, venv).policy
+    finally:
+        venv.close()
+    kinds = {type(m) for m in policy.modules() if isinstance(m, (nn.ReLU, nn.Tanh))}
+    assert kinds == {nn.ReLU if activation == "relu" else nn.Tanh}
+    # actor and critic hidden layers: the per-joint trunk or MLP, and the value / Q networks
+    assert sum(isinstance(m, (nn.ReLU, nn.Tanh)) for m in policy.modules()) >= (2 if per_joint_actor else 3)
+
+
+def test_paper_presets_keep_sb3s_nonlinearity() -> None:
+    for algo, preset in (("ppo", "paper"), ("ppo", "paper-tuned"), ("ppo", "spell")):
+        assert TrainConfig.from_preset(algo, preset).activation == "tanh", preset
+    for preset in ("paper", "fast", "spell"):
+        assert TrainConfig.from_preset("sac", preset).activation == "relu", preset
+
+
 def test_config_round_trips_through_json() -> None:
     cfg = TrainConfig.from_preset("sac", "fast", seed=3, algo_params={"learning_rate": 1e-4}, env={"sim": {"kp": 0.3}})
     again = TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
@@ -88,6 +116,7 @@ def test_config_round_trips_through_json() -> None:
         (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velosity": 1}), ["train_reward", "k_velosity"]),
         (lambda: TrainConfig.from_preset("ppo", train_reward={"k_velocity": -1}), ["k_velocity", ">= 0"]),
         (lambda: TrainConfig.from_preset("ppo", pool_joint_scales="yes"), ["pool_joint_scales", "true or false"]),
+        (lambda: TrainConfig.from_preset("ppo", activation="gelu"), ["activation", "'gelu'", "relu, tanh"]),
         (lambda: TrainConfig.from_preset("sac", pool_joint_scales=True, policy_features="none", per_joint_actor=None),
          ["pool_joint_scales", "policy_features: tracking"]),
     ],

@@ -20,6 +20,7 @@ from sila_core.learning.sb3_ranges import check_sb3_params
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
 PRESETS: tuple[str, ...] = ("fast", "paper", "paper-tuned", "spell")
+ACTIVATIONS: tuple[str, ...] = ("relu", "tanh")  # torch.nn.ReLU, torch.nn.Tanh
 
 # SB3 constructor keyword arguments a config may set (SB3 2.9). SiLa sets policy, env, seed,
 # device, verbose and policy_kwargs itself.
@@ -79,6 +80,9 @@ class TrainConfig:
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
     # needs policy_features "tracking"); the critic keeps hidden_sizes.
     per_joint_actor: tuple[int, ...] | None = (64, 64)
+    # The hidden layers' nonlinearity, actor and critic. SB3's PPO default is tanh, which costs
+    # about 14x ReLU per element on a CPU; the paper's presets keep SB3's defaults.
+    activation: str = "relu"
     # SB3 constructor kwargs (learning_rate, n_steps, batch_size, gamma, ...), plus the keys of
     # SPECIAL_KEYS that SiLa routes itself (log_std_init, weight_decay, ...).
     algo_params: Mapping[str, Any] = field(default_factory=_fast_ppo_params)
@@ -124,6 +128,8 @@ class TrainConfig:
         if self.per_joint_actor is not None:
             sizes = _layer_sizes("per_joint_actor", self.per_joint_actor, "expected null or")
             object.__setattr__(self, "per_joint_actor", sizes)
+        if self.activation not in ACTIVATIONS:
+            raise ConfigError(f"activation: {shown(self.activation)}, expected one of {', '.join(ACTIVATIONS)}")
         if not isinstance(self.env, EnvConfig):
             raise ConfigError(f"env: {type(self.env).__name__}, expected an EnvConfig")
         if self.policy_features not in FEATURE_SETS:
@@ -220,6 +226,7 @@ class TrainConfig:
             "env_workers": self.env_workers,
             "hidden_sizes": list(self.hidden_sizes),
             "per_joint_actor": None if self.per_joint_actor is None else list(self.per_joint_actor),
+            "activation": self.activation,
             "algo_params": dict(self.algo_params),
             "env": self.env.to_dict(),
             "normalize_observations": self.normalize_observations,

@@ -25,9 +25,10 @@ _PAPER_COMMON: dict[str, Any] = {
 }
 
 PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
-    ("ppo", "fast"): {},  # the TrainConfig defaults
+    ("ppo", "fast"): {"activation": "tanh"},
     ("ppo", "paper"): {
         **_PAPER_COMMON,
+        "activation": "tanh",  # SB3's PPO default
         # The authors' PPO values; log_std_init is SB3's default (their code sets none).
         "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
     },
@@ -36,6 +37,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
     ("ppo", "paper-tuned"): {
         **_PAPER_COMMON,
         "hidden_sizes": (256, 256),
+        "activation": "tanh",
         "n_envs": 8,
         # The observation with its phase also on a Fourier basis: from the scalar phase alone the
         # policy learns a feedback law of the state that ignores the phase (docs/presets.md).
@@ -70,7 +72,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
 # One policy for every word: `fast` on a mix of words, strings and curves at 2-8 letters/s, with
 # inputs that do not identify the motion.
 _SPELL: dict[str, Any] = {"policy_features": "tracking_no_phase", "motion_mix": MotionMix(), "eval_every": 50_000}
-PRESET_VALUES[("ppo", "spell")] = dict(_SPELL)
+PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh"}
 PRESET_VALUES[("sac", "spell")] = {**PRESET_VALUES[("sac", "fast")], **_SPELL}
 
 
