@@ -1,17 +1,18 @@
 """PPO `fast` with other learner sizes, the same env: learning curves per env step over seeds.
 
 A design is a network and an update schedule:
-  tanh-64   the per-joint actor 64/64 and the critic 256/256, tanh (`fast` PPO up to 0.2.x)
+  tanh-64   the per-joint actor 64/64 and the critic 256/256, tanh (`fast` PPO before its 32/32 ReLU learner)
   relu-32   the per-joint actor 32/32 and the critic 128/128, ReLU
-  e5        8 envs x 512 steps per rollout, 5 epochs of 256-sample minibatches (`fast` up to 0.2.x)
-  e3        16 envs x 256 steps (the same 4096 transitions per rollout), 3 epochs of 512
+  e5        8 envs x 512 steps per rollout, 5 epochs of 256-sample minibatches (`fast` PPO)
+  e5-16     16 envs x 256 steps (the same 4096 transitions per rollout), 5 epochs of 256
+  e3-16     16 envs x 256 steps, 3 epochs of 512 (24 minibatch updates per rollout, not 80)
 Everything else is `TrainConfig.from_preset("ppo", "fast")`: the residual env, rewards, features,
 the learning-rate anneal, the evaluation (2000 steps, deterministic). The budgets are env steps, so
 the scores are deterministic; the steps/s columns are the host's. Prints, per design, the score at
 each evaluation (median and min-max over seeds) and the median training rate.
 
     python benchmarks/ppo_learner_size.py [--letter A] [--seeds 0 1 2] [--steps 200000]
-        [--designs "tanh-64 e5" "relu-32 e3"] [--jobs 2]
+        [--designs "tanh-64 e5" "relu-32 e5"] [--jobs 2]
 
 Writes OUT/curves.parquet (every evaluation of every run) and OUT/runs.parquet (one row per run).
 """
@@ -37,7 +38,8 @@ NETWORKS: dict[str, dict] = {
 }
 SCHEDULES: dict[str, dict] = {
     "e5": {"n_envs": 8, "algo_params": {"n_steps": 512, "batch_size": 256, "n_epochs": 5}},
-    "e3": {"n_envs": 16, "algo_params": {"n_steps": 256, "batch_size": 512, "n_epochs": 3}},
+    "e5-16": {"n_envs": 16, "algo_params": {"n_steps": 256, "batch_size": 256, "n_epochs": 5}},
+    "e3-16": {"n_envs": 16, "algo_params": {"n_steps": 256, "batch_size": 512, "n_epochs": 3}},
 }
 
 
@@ -72,7 +74,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--steps", type=int, default=200_000)
     ap.add_argument("--eval-every", type=int, default=20_000)
-    ap.add_argument("--designs", nargs="+", default=["tanh-64 e5", "relu-32 e3"])
+    ap.add_argument("--designs", nargs="+", default=["tanh-64 e5", "relu-32 e5"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time, one core each")
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks" / "ppo_learner_size")
     args = ap.parse_args()

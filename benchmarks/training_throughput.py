@@ -1,6 +1,7 @@
 """Training throughput against the env's own rate, measured in this one run.
 
-For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A) prints env steps/s of:
+For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A), and `ppo-tanh-64`, `fast`
+PPO with its earlier learner (64/64 + 256/256 tanh, benchmarks/ppo_learner_size.py), prints env steps/s of:
   env        one training env (the factory's wrappers included) stepped alone with zero actions
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
@@ -12,7 +13,7 @@ training loop around these networks and update counts reaches on this host.
 Rounds alternate between the variants and the best round of each counts, so machine load
 affects them alike; the bare PyBullet rate of the same run is printed first (env_throughput).
 
-    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo sac] [--workers 0 1 2]
+    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo sac ppo-tanh-64] [--workers 0 1 2]
 """
 
 from __future__ import annotations
@@ -31,6 +32,14 @@ from sila_core.learning.algorithms import EnvFactory, build_model, make_vec_env
 from sila_core.motion import load_motion, shipped_motion_path
 
 MOTION = "A"
+
+
+def variant_config(name: str) -> TrainConfig:
+    if name == "ppo-tanh-64":
+        from ppo_learner_size import design_overrides  # this folder is on sys.path when the script runs
+
+        return TrainConfig.from_preset("ppo", "fast", **design_overrides("tanh-64 e5"))
+    return TrainConfig.from_preset(name, "fast")
 
 
 def bare_rate(steps: int = 3000) -> float:
@@ -181,7 +190,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--algos", nargs="+", default=["ppo", "sac"])
+    ap.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac", "ppo-tanh-64"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
     args = ap.parse_args()
     print(f"host: {os.cpu_count()} CPUs, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -189,7 +198,7 @@ def main() -> None:
     best: dict[tuple[str, str, int], float] = {}
     for _ in range(args.rounds):
         for algo in args.algos:
-            config = TrainConfig.from_preset(algo, "fast")
+            config = variant_config(algo)
             key = (algo, "env", 0)
             best[key] = max(best.get(key, 0.0), env_rate(config, args.seconds / 4))
             for workers in args.workers:
@@ -201,19 +210,23 @@ def main() -> None:
             key = (algo, "learner", 0)
             best[key] = min(best.get(key, float("inf")), learner_us(config, args.seconds / 2))
             print(f"  {algo} learner arithmetic: {best[key]:.0f} us per env step", flush=True)
-    print(f"\n{'algo':>5} {'workers':>7} {'env/s':>7} {'vec/s':>7} {'train/s':>8} {'train/env':>10} {'vs workers=1':>13}")
+    print(f"\n{'algo':>11} {'workers':>7} {'env/s':>7} {'vec/s':>7} {'train/s':>8} {'train/env':>10} {'vs workers=1':>13}")
     for algo in args.algos:
         env = best[(algo, "env", 0)]
         for workers in args.workers:
             vec, train = best[(algo, "vec", workers)], best[(algo, "train", workers)]
             one = best.get((algo, "train", 1))
             rel = f"{train / one:.2f}x train, {vec / best[(algo, 'vec', 1)]:.2f}x vec" if one and workers > 1 else ""
-            print(f"{algo:>5} {workers:>7} {env:>7.0f} {vec:>7.0f} {train:>8.0f} {train / env:>10.2f} {rel:>13}")
-    print(f"\n{'algo':>5} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}")
+            print(f"{algo:>11} {workers:>7} {env:>7.0f} {vec:>7.0f} {train:>8.0f} {train / env:>10.2f} {rel:>13}")
+    print(f"\n{'algo':>11} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}")
     for algo in args.algos:
         env_us, learner = 1e6 / best[(algo, "env", 0)], best[(algo, "learner", 0)]
-        print(f"{algo:>5} {env_us:>7.0f} {learner:>11.0f} {env_us / (env_us + learner):>15.2f} "
+        print(f"{algo:>11} {env_us:>7.0f} {learner:>11.0f} {env_us / (env_us + learner):>15.2f} "
               f"{best[(algo, 'train', 0)] / best[(algo, 'env', 0)] if 0 in args.workers else float('nan'):>22.2f}")
+    if "ppo" in args.algos and "ppo-tanh-64" in args.algos:
+        for workers in args.workers:
+            print(f"ppo against ppo-tanh-64, workers={workers}: "
+                  f"{best[('ppo', 'train', workers)] / best[('ppo-tanh-64', 'train', workers)]:.2f}x train")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

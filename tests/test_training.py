@@ -224,12 +224,12 @@ def test_a_short_training_beats_the_zero_action_policy() -> None:
     task where the reward has a slope to climb (on the letters, absolute-mode rewards are
     flat near the zero action and 20k steps change nothing: measured 154.8 -> 154.6 over
     500 steps; in residual mode the zero action is retargeting itself). Measured with this
-    exact config (seed 0): zero action 102.3 of 200, trained 105.3 at 5k steps, 143.8 at
+    exact config (seed 0, tanh; ReLU is at 109.3 at 10k): zero action 102.3 of 200, trained 105.3 at 5k steps, 143.8 at
     10k. The margin of 20 is half the measured gain, so a training that does not learn fails.
     """
     motion = ReferenceMotion("hold", np.full((2, 15), 1.25), 0.5)
     cfg = TrainConfig.from_preset(
-        "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32),
+        "ppo", "fast", total_steps=10_000, n_envs=1, eval_every=5000, eval_steps=200, hidden_sizes=(32, 32), activation="tanh",
         env={"action_mode": "absolute", "feedback_gain": 0.0, "episode_steps": 200}, policy_features="none", per_joint_actor=None,
         pool_joint_scales=False, train_reward=None, train_velocity_window=1,
         algo_params={"n_steps": 512, "batch_size": 128, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.0},

@@ -75,11 +75,11 @@ class TrainConfig:
     # Worker processes that step the n_envs envs (sila_core.learning.vec_env), 0: this process.
     # The numbers are the same either way; only the speed differs.
     env_workers: int = 0
-    hidden_sizes: tuple[int, ...] = (256, 256)
+    hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
     # needs policy_features "tracking"); the critic keeps hidden_sizes.
-    per_joint_actor: tuple[int, ...] | None = (64, 64)
+    per_joint_actor: tuple[int, ...] | None = (32, 32)
     # The hidden layers' nonlinearity, actor and critic. SB3's PPO default is tanh, which costs
     # about 14x ReLU per element on a CPU; the paper's presets keep SB3's defaults.
     activation: str = "relu"

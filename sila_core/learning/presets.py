@@ -25,7 +25,7 @@ _PAPER_COMMON: dict[str, Any] = {
 }
 
 PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
-    ("ppo", "fast"): {"activation": "tanh"},
+    ("ppo", "fast"): {},  # the TrainConfig defaults
     ("ppo", "paper"): {
         **_PAPER_COMMON,
         "activation": "tanh",  # SB3's PPO default
@@ -55,7 +55,8 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "hidden_sizes": (128, 128),  # the critics; the actor is the per-joint one
+        "hidden_sizes": (128, 128),  # the critics
+        "per_joint_actor": (64, 64),
         "reward_offset": 1.0,  # centred rewards for the critics
         "train_reward": None,  # the paper's reward, with the 8-step velocity window
         "algo_params": {
@@ -72,7 +73,8 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
 # One policy for every word: `fast` on a mix of words, strings and curves at 2-8 letters/s, with
 # inputs that do not identify the motion.
 _SPELL: dict[str, Any] = {"policy_features": "tracking_no_phase", "motion_mix": MotionMix(), "eval_every": 50_000}
-PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh"}
+# The spelling policy was trained with `fast` PPO's earlier learner; its preset keeps it.
+PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh", "per_joint_actor": (64, 64), "hidden_sizes": (256, 256)}
 PRESET_VALUES[("sac", "spell")] = {**PRESET_VALUES[("sac", "fast")], **_SPELL}
 
 
