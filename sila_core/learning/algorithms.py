@@ -9,7 +9,7 @@ from typing import Any
 import gymnasium as gym
 
 from sila_core.env import EnvConfig, ImitationEnv
-from sila_core.learning.config import TrainConfig
+from sila_core.learning.config import ACTIVATIONS, TrainConfig
 from sila_core.learning.features import FeatureWrapper
 from sila_core.learning.motion_mix import MotionMix, MotionResampler
 from sila_core.learning.normalize import pooled_vec_normalize_class
@@ -118,7 +118,7 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
     # training: the training vec envs refuse non-finite actions.
     torch.distributions.Distribution.set_default_validate_args(False)
     params = dict(config.algo_params)
-    policy_kwargs: dict[str, Any] = {"activation_fn": {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[config.activation]}
+    policy_kwargs: dict[str, Any] = {"activation_fn": getattr(torch.nn, ACTIVATIONS[config.activation])}
     hs = list(config.hidden_sizes)
     policy_kwargs["net_arch"] = {"pi": hs, "vf": hs} if config.algo == "ppo" else {"pi": hs, "qf": hs}
     log_std_init = params.pop("log_std_init", None)

@@ -20,7 +20,7 @@ from sila_core.learning.sb3_ranges import check_sb3_params
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
 PRESETS: tuple[str, ...] = ("fast", "paper", "paper-tuned", "spell")
-ACTIVATIONS: tuple[str, ...] = ("relu", "tanh")  # torch.nn.ReLU, torch.nn.Tanh
+ACTIVATIONS: dict[str, str] = {"relu": "ReLU", "tanh": "Tanh"}  # the name of each one's torch.nn module
 
 # SB3 constructor keyword arguments a config may set (SB3 2.9). SiLa sets policy, env, seed,
 # device, verbose and policy_kwargs itself.
