@@ -1,6 +1,7 @@
-"""PPO `fast` with other learner sizes, the same env: learning curves per env step over seeds.
+"""PPO `fast` with other learners, the same env: learning curves per env step over seeds.
 
-A design is a network and an update schedule:
+A design is a network and an update schedule, optionally followed by `async` (the rollouts collected
+in a worker process during the update before, TrainConfig.async_rollouts):
   tanh-64   the per-joint actor 64/64 and the critic 256/256, tanh (`fast` PPO before its 32/32 ReLU learner)
   relu-32   the per-joint actor 32/32 and the critic 128/128, ReLU
   e5        8 envs x 512 steps per rollout, 5 epochs of 256-sample minibatches (`fast` PPO)
@@ -12,7 +13,7 @@ the scores are deterministic; the steps/s columns are the host's. Prints, per de
 each evaluation (median and min-max over seeds) and the median training rate.
 
     python benchmarks/ppo_learner_size.py [--letter A] [--seeds 0 1 2] [--steps 200000]
-        [--designs "tanh-64 e5" "relu-32 e5"] [--jobs 2]
+        [--designs "tanh-64 e5" "relu-32 e5" "relu-32 e5 async"] [--jobs 2]
 
 Writes OUT/curves.parquet (every evaluation of every run) and OUT/runs.parquet (one row per run).
 """
@@ -44,12 +45,13 @@ SCHEDULES: dict[str, dict] = {
 
 
 def design_overrides(design: str) -> dict:
-    """The TrainConfig overrides of a design, "network schedule"."""
-    net, _, schedule = design.partition(" ")
-    if net not in NETWORKS or schedule not in SCHEDULES:
-        raise SystemExit(f"design: {design!r}, expected 'NETWORK SCHEDULE' with a network of {', '.join(NETWORKS)} "
-                         f"and a schedule of {', '.join(SCHEDULES)}")
-    return {**NETWORKS[net], **SCHEDULES[schedule]}
+    """The TrainConfig overrides of a design, "network schedule [async]"."""
+    parts = design.split()
+    net, schedule, loop = (parts + ["", ""])[0], (parts + ["", ""])[1], parts[2:]
+    if net not in NETWORKS or schedule not in SCHEDULES or loop not in ([], ["async"]):
+        raise SystemExit(f"design: {design!r}, expected 'NETWORK SCHEDULE' or 'NETWORK SCHEDULE async' with a network "
+                         f"of {', '.join(NETWORKS)} and a schedule of {', '.join(SCHEDULES)}")
+    return {**NETWORKS[net], **SCHEDULES[schedule], "async_rollouts": loop == ["async"]}
 
 
 def run(design: str, motion_path: str, seed: int, steps: int, eval_every: int) -> list[dict]:

@@ -1,7 +1,9 @@
 """Training throughput against the env's own rate, measured in this one run.
 
-For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A), and `ppo-tanh-64`, `fast`
-PPO with its earlier learner (64/64 + 256/256 tanh, benchmarks/ppo_learner_size.py), prints env steps/s of:
+For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A), `ppo-tanh-64`, `fast`
+PPO with its earlier learner (64/64 + 256/256 tanh, benchmarks/ppo_learner_size.py), and `ppo-async`,
+`fast` PPO with its rollouts in a worker process beside the learner (TrainConfig.async_rollouts: two
+processes, or 1 + --workers with env workers), prints env steps/s of:
   env        one training env (the factory's wrappers included) stepped alone with zero actions
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
@@ -9,11 +11,14 @@ and train/env, for the envs in this process (workers 0) and in worker processes 
 The learner's arithmetic alone is timed too (`learner`: the policy's forward at the rollout's
 batch and the update's forward, backward and optimiser steps at the preset's minibatch sizes,
 per env step, with none of SB3's bookkeeping): env / (env + learner) is the best train/env any
-training loop around these networks and update counts reaches on this host.
+synchronous training loop around these networks and update counts reaches on this host. For
+`ppo-async` the learner runs beside the rollout, and the bound is the rollout worker's own:
+env / (env + actor), `actor` being the worker's numpy policy sampling per env step.
 Rounds alternate between the variants and the best round of each counts, so machine load
 affects them alike; the bare PyBullet rate of the same run is printed first (env_throughput).
 
-    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo sac ppo-tanh-64] [--workers 0 1 2]
+    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo sac ppo-tanh-64 ppo-async]
+        [--workers 0 1 2]
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from sila_core.learning import TrainConfig
-from sila_core.learning.algorithms import EnvFactory, build_model, make_vec_env
+from sila_core.learning.algorithms import EnvFactory, build_model, local_vec_env, make_vec_env
 from sila_core.motion import load_motion, shipped_motion_path
 
 MOTION = "A"
@@ -39,6 +44,8 @@ def variant_config(name: str) -> TrainConfig:
         from ppo_learner_size import design_overrides  # this folder is on sys.path when the script runs
 
         return TrainConfig.from_preset("ppo", "fast", **design_overrides("tanh-64 e5"))
+    if name == "ppo-async":
+        return TrainConfig.from_preset("ppo", "fast", async_rollouts=True)
     return TrainConfig.from_preset(name, "fast")
 
 
@@ -73,7 +80,7 @@ def env_rate(config: TrainConfig, seconds: float) -> float:
 
 
 def vec_rate(config: TrainConfig, workers: int, seconds: float) -> float:
-    venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)
+    venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)  # async: the worker's envs
     try:
         venv.reset()
         actions = np.zeros((config.n_envs, *venv.action_space.shape), dtype=np.float32)
@@ -123,7 +130,7 @@ def learner_us(config: TrainConfig, seconds: float) -> float:
     import torch.nn.functional as F
 
     torch.set_num_threads(1)
-    venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
+    venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
     try:
         model = build_model(config, venv)
     finally:
@@ -134,6 +141,11 @@ def learner_us(config: TrainConfig, seconds: float) -> float:
     rollout_obs = torch.randn(n_envs, obs_dim, generator=gen)
     batch = int(p["batch_size"])
     obs, act = torch.randn(batch, obs_dim, generator=gen), torch.randn(batch, act_dim, generator=gen).clamp(-1, 1)
+    if config.async_rollouts:  # the rollout worker's policy sampling, per env step
+        from sila_core.learning.rollout_policy import NumpyActor
+
+        actor, obs_np = NumpyActor(policy, 0), rollout_obs.numpy()
+        return 1e6 * _timed(lambda: actor.sample(obs_np), seconds) / n_envs
     if config.algo == "ppo":
         def act_step() -> None:
             with torch.no_grad():
@@ -190,7 +202,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac", "ppo-tanh-64"])
+    ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-async", "sac"], choices=["ppo", "sac", "ppo-tanh-64", "ppo-async"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
     args = ap.parse_args()
     print(f"host: {os.cpu_count()} CPUs, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -209,7 +221,8 @@ def main() -> None:
                     print(f"  {algo} {kind} workers={workers}: {best[key]:.0f} env steps/s", flush=True)
             key = (algo, "learner", 0)
             best[key] = min(best.get(key, float("inf")), learner_us(config, args.seconds / 2))
-            print(f"  {algo} learner arithmetic: {best[key]:.0f} us per env step", flush=True)
+            what = "rollout worker's policy" if algo == "ppo-async" else "learner arithmetic"
+            print(f"  {algo} {what}: {best[key]:.0f} us per env step", flush=True)
     print(f"\n{'algo':>11} {'workers':>7} {'env/s':>7} {'vec/s':>7} {'train/s':>8} {'train/env':>10} {'vs workers=1':>13}")
     for algo in args.algos:
         env = best[(algo, "env", 0)]
@@ -218,7 +231,8 @@ def main() -> None:
             one = best.get((algo, "train", 1))
             rel = f"{train / one:.2f}x train, {vec / best[(algo, 'vec', 1)]:.2f}x vec" if one and workers > 1 else ""
             print(f"{algo:>11} {workers:>7} {env:>7.0f} {vec:>7.0f} {train:>8.0f} {train / env:>10.2f} {rel:>13}")
-    print(f"\n{'algo':>11} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}")
+    print(f"\n{'algo':>11} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}"
+          "   (ppo-async: 'learner' is the rollout worker's policy)")
     for algo in args.algos:
         env_us, learner = 1e6 / best[(algo, "env", 0)], best[(algo, "learner", 0)]
         print(f"{algo:>11} {env_us:>7.0f} {learner:>11.0f} {env_us / (env_us + learner):>15.2f} "
@@ -227,6 +241,10 @@ def main() -> None:
         for workers in args.workers:
             print(f"ppo against ppo-tanh-64, workers={workers}: "
                   f"{best[('ppo', 'train', workers)] / best[('ppo-tanh-64', 'train', workers)]:.2f}x train")
+    if "ppo" in args.algos and "ppo-async" in args.algos:
+        for workers in args.workers:
+            print(f"ppo-async ({2 + workers} processes) against ppo ({1 + workers}): "
+                  f"{best[('ppo-async', 'train', workers)] / best[('ppo', 'train', workers)]:.2f}x train, workers={workers}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

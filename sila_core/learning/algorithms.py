@@ -85,7 +85,19 @@ class EnvFactory:
 def make_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | None = None) -> Any:
     """The training envs, with observation normalisation if configured. workers (default
     config.env_workers) 0: stepped in this process; n >= 1: in n worker processes
-    (sila_core.learning.vec_env), with the same numbers."""
+    (sila_core.learning.vec_env), with the same numbers. With config.async_rollouts, those envs
+    live in the rollout worker (sila_core.learning.async_ppo) and this is its handle."""
+    if config.async_rollouts:
+        from sila_core.learning.async_ppo import AsyncRolloutEnv
+
+        probe = local_vec_env(replace(config, n_envs=1, env_workers=0), motion, 0)
+        return AsyncRolloutEnv(functools.partial(local_vec_env, config, motion, workers), config.n_envs,
+                               int(config.algo_params.get("n_steps", 2048)), config.seed, probe)
+    return local_vec_env(config, motion, workers)
+
+
+def local_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | None = None) -> Any:
+    """make_vec_env's envs, in this process or its env workers, whatever config.async_rollouts says."""
     workers = config.env_workers if workers is None else workers
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -106,6 +118,17 @@ def make_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | No
         klass = pooled_vec_normalize_class() if config.pool_joint_scales else VecNormalize
         venv = klass(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
     return venv
+
+
+def model_class(config: TrainConfig) -> Any:
+    """The SB3 class that trains `config` (and loads its checkpoints to go on training)."""
+    if config.algo == "sac":
+        return residual_sac_class()
+    if config.async_rollouts:
+        from sila_core.learning.async_ppo import AsyncPPO
+
+        return AsyncPPO
+    return algo_class(config.algo)
 
 
 def build_model(config: TrainConfig, venv: Any) -> Any:
@@ -141,7 +164,7 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
         params["train_freq"] = tuple(params["train_freq"])
     actor_delay = int(params.pop("actor_delay_updates", 0))
     actor_lr_scale = float(params.pop("actor_lr_scale", 1.0))
-    klass = residual_sac_class() if config.algo == "sac" else algo_class(config.algo)
+    klass = model_class(config)
     policy: Any = "MlpPolicy"
     if config.per_joint_actor is not None:
         from sila_core.learning import policies

@@ -75,6 +75,10 @@ class TrainConfig:
     # Worker processes that step the n_envs envs (sila_core.learning.vec_env), 0: this process.
     # The numbers are the same either way; only the speed differs.
     env_workers: int = 0
+    # PPO only. True: a worker process collects each rollout while this process learns from the
+    # one before (sila_core.learning.async_ppo): the rollouts are one update stale, corrected as in
+    # decoupled PPO, and the two overlap on two cores. False: SB3's PPO, collect then update.
+    async_rollouts: bool = False
     hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
@@ -142,6 +146,12 @@ class TrainConfig:
             raise ConfigError(f"normalize_observations: {shown(self.normalize_observations)}, expected true or false")
         if self.motion_mix is not None and not isinstance(self.motion_mix, MotionMix):
             raise ConfigError(f"motion_mix: {type(self.motion_mix).__name__}, expected a MotionMix or null")
+        if not isinstance(self.async_rollouts, bool):
+            raise ConfigError(f"async_rollouts: {shown(self.async_rollouts)}, expected true or false")
+        if self.async_rollouts and self.algo != "ppo":
+            raise ConfigError(f"async_rollouts: true for {self.algo}, expected it only with algo ppo")
+        if self.async_rollouts and isinstance(self.algo_params, Mapping) and self.algo_params.get("use_sde"):
+            raise ConfigError("async_rollouts: not available with algo_params.use_sde, expected use_sde false")
         if not isinstance(self.pool_joint_scales, bool):
             raise ConfigError(f"pool_joint_scales: {shown(self.pool_joint_scales)}, expected true or false")
         self._check_algo_params()
@@ -224,6 +234,7 @@ class TrainConfig:
             "seed": self.seed,
             "n_envs": self.n_envs,
             "env_workers": self.env_workers,
+            "async_rollouts": self.async_rollouts,
             "hidden_sizes": list(self.hidden_sizes),
             "per_joint_actor": None if self.per_joint_actor is None else list(self.per_joint_actor),
             "activation": self.activation,

@@ -26,7 +26,7 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.evaluation import evaluate
-from sila_core.learning.algorithms import algo_class, build_model, make_vec_env
+from sila_core.learning.algorithms import build_model, make_vec_env, model_class
 from sila_core.learning.checkpoints import (
     BEST_MODEL_FILE,
     CURVE_FILE,
@@ -248,7 +248,7 @@ def _restore(config: TrainConfig, checkpoint: Path, venv: Any) -> tuple[Any, lis
         venv.obs_rms.mean = np.asarray(stats["mean"], dtype=np.float64)
         venv.obs_rms.var = np.asarray(stats["var"], dtype=np.float64)
         venv.obs_rms.count = float(stats["count"])
-    model = algo_class(config.algo).load(checkpoint, env=venv, device="cpu")
+    model = model_class(config).load(checkpoint, env=venv, device="cpu")
     from stable_baselines3.common.logger import Logger
 
     model.set_logger(Logger(folder=None, output_formats=[]))
