@@ -1,9 +1,10 @@
 """Training throughput against the env's own rate, measured in this one run.
 
-For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A), `ppo-tanh-64`, `fast`
-PPO with its earlier learner (64/64 + 256/256 tanh, benchmarks/ppo_learner_size.py), and `ppo-async`,
-`fast` PPO with its rollouts in a worker process beside the learner (TrainConfig.async_rollouts: two
-processes, or 1 + --workers with env workers), prints env steps/s of:
+For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A; `fast` PPO collects its
+rollouts in a worker process beside the learner, TrainConfig.async_rollouts: two processes, or two
++ --workers env workers), `ppo-sync`, `fast` PPO with SB3's own loop in one process (+ --workers),
+and `ppo-tanh-64`, that loop with `fast` PPO's earlier learner (64/64 + 256/256 tanh,
+benchmarks/ppo_learner_size.py), prints env steps/s of:
   env        one training env (the factory's wrappers included) stepped alone with zero actions
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
@@ -12,12 +13,12 @@ The learner's arithmetic alone is timed too (`learner`: the policy's forward at 
 batch and the update's forward, backward and optimiser steps at the preset's minibatch sizes,
 per env step, with none of SB3's bookkeeping): env / (env + learner) is the best train/env any
 synchronous training loop around these networks and update counts reaches on this host. For
-`ppo-async` the learner runs beside the rollout, and the bound is the rollout worker's own:
+`ppo` the learner runs beside the rollout, and the bound is the rollout worker's own:
 env / (env + actor), `actor` being the worker's numpy policy sampling per env step.
 Rounds alternate between the variants and the best round of each counts, so machine load
 affects them alike; the bare PyBullet rate of the same run is printed first (env_throughput).
 
-    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo sac ppo-tanh-64 ppo-async]
+    python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo ppo-sync sac ppo-tanh-64]
         [--workers 0 1 2]
 """
 
@@ -44,8 +45,8 @@ def variant_config(name: str) -> TrainConfig:
         from ppo_learner_size import design_overrides  # this folder is on sys.path when the script runs
 
         return TrainConfig.from_preset("ppo", "fast", **design_overrides("tanh-64 e5"))
-    if name == "ppo-async":
-        return TrainConfig.from_preset("ppo", "fast", async_rollouts=True)
+    if name == "ppo-sync":
+        return TrainConfig.from_preset("ppo", "fast", async_rollouts=False)
     return TrainConfig.from_preset(name, "fast")
 
 
@@ -202,7 +203,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-async", "sac"], choices=["ppo", "sac", "ppo-tanh-64", "ppo-async"])
+    ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-sync", "sac"], choices=["ppo", "ppo-sync", "sac", "ppo-tanh-64"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
     args = ap.parse_args()
     print(f"host: {os.cpu_count()} CPUs, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -221,7 +222,7 @@ def main() -> None:
                     print(f"  {algo} {kind} workers={workers}: {best[key]:.0f} env steps/s", flush=True)
             key = (algo, "learner", 0)
             best[key] = min(best.get(key, float("inf")), learner_us(config, args.seconds / 2))
-            what = "rollout worker's policy" if algo == "ppo-async" else "learner arithmetic"
+            what = "rollout worker's policy" if config.async_rollouts else "learner arithmetic"
             print(f"  {algo} {what}: {best[key]:.0f} us per env step", flush=True)
     print(f"\n{'algo':>11} {'workers':>7} {'env/s':>7} {'vec/s':>7} {'train/s':>8} {'train/env':>10} {'vs workers=1':>13}")
     for algo in args.algos:
@@ -232,19 +233,19 @@ def main() -> None:
             rel = f"{train / one:.2f}x train, {vec / best[(algo, 'vec', 1)]:.2f}x vec" if one and workers > 1 else ""
             print(f"{algo:>11} {workers:>7} {env:>7.0f} {vec:>7.0f} {train:>8.0f} {train / env:>10.2f} {rel:>13}")
     print(f"\n{'algo':>11} {'env us':>7} {'learner us':>11} {'best train/env':>15} {'train/env (workers 0)':>22}"
-          "   (ppo-async: 'learner' is the rollout worker's policy)")
+          "   (ppo: 'learner' is the rollout worker's policy)")
     for algo in args.algos:
         env_us, learner = 1e6 / best[(algo, "env", 0)], best[(algo, "learner", 0)]
         print(f"{algo:>11} {env_us:>7.0f} {learner:>11.0f} {env_us / (env_us + learner):>15.2f} "
               f"{best[(algo, 'train', 0)] / best[(algo, 'env', 0)] if 0 in args.workers else float('nan'):>22.2f}")
-    if "ppo" in args.algos and "ppo-tanh-64" in args.algos:
+    if "ppo-sync" in args.algos and "ppo-tanh-64" in args.algos:
         for workers in args.workers:
-            print(f"ppo against ppo-tanh-64, workers={workers}: "
-                  f"{best[('ppo', 'train', workers)] / best[('ppo-tanh-64', 'train', workers)]:.2f}x train")
-    if "ppo" in args.algos and "ppo-async" in args.algos:
+            print(f"ppo-sync against ppo-tanh-64, workers={workers}: "
+                  f"{best[('ppo-sync', 'train', workers)] / best[('ppo-tanh-64', 'train', workers)]:.2f}x train")
+    if "ppo" in args.algos and "ppo-sync" in args.algos and 0 in args.workers:
         for workers in args.workers:
-            print(f"ppo-async ({2 + workers} processes) against ppo ({1 + workers}): "
-                  f"{best[('ppo-async', 'train', workers)] / best[('ppo', 'train', workers)]:.2f}x train, workers={workers}")
+            print(f"ppo ({2 + workers} processes: learner, rollout worker, {workers} env workers) against ppo-sync "
+                  f"(1 process): {best[('ppo', 'train', workers)] / best[('ppo-sync', 'train', 0)]:.2f}x train")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

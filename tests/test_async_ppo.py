@@ -137,6 +137,9 @@ def test_same_seed_same_run(motion, tmp_path: Path) -> None:
     assert [c.reward for c in a.curve] == [c.reward for c in b.curve]
     assert [c.steps for c in a.curve] == [0, 512, 1024]
     assert len({c.reward for c in a.curve}) == 3  # it learned something: the three evaluations differ
+    # The rollout worker stepping its envs in env workers of its own: the same run.
+    workers = train(TrainConfig.from_dict({**config.to_dict(), "env_workers": 2}), motion)
+    assert [c.reward for c in workers.curve] == [c.reward for c in a.curve]
     loaded = PPO.load(tmp_path / "a" / "model.zip", device="cpu")  # a plain SB3 PPO zip
     assert loaded.num_timesteps == 1024
 
@@ -174,7 +177,7 @@ def test_a_diverged_policy_stops_training_with_the_workers_error(motion) -> None
 
 
 def test_async_rollouts_config() -> None:
-    assert TrainConfig().async_rollouts is False
+    assert TrainConfig().async_rollouts is True and TrainConfig.from_preset("ppo", "paper").async_rollouts is False
     with pytest.raises(ConfigError, match="async_rollouts: true for sac, expected it only with algo ppo"):
         tiny("sac", async_rollouts=True)
     with pytest.raises(ConfigError, match="async_rollouts: 'yes', expected true or false"):

@@ -10,7 +10,7 @@ import pytest
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.errors import ConfigError
 from sila_core.learning import TrainConfig
-from sila_core.learning.algorithms import make_vec_env
+from sila_core.learning.algorithms import local_vec_env
 from sila_core.learning.train_reward import WindowedVelocityReward
 from sila_core.motion import load_motion, random_motion
 
@@ -60,7 +60,7 @@ def test_the_training_envs_carry_the_wrapper_only_when_asked() -> None:
     motion = random_motion(2)
     for window, wrapped in ((1, False), (8, True)):
         cfg = TrainConfig.from_preset("ppo", "fast", n_envs=1, train_velocity_window=window)
-        venv = make_vec_env(cfg, motion)
+        venv = local_vec_env(cfg, motion)
         try:
             env, found = venv.venv.envs[0], False
             while hasattr(env, "env"):

@@ -132,11 +132,11 @@ def test_config_validation_errors_are_clear_one_liners(call, words) -> None:
 
 def test_train_reward_shapes_training_only(motion) -> None:
     """The training envs get `train_reward`; every score keeps the env's (the paper's) reward."""
-    from sila_core.learning.algorithms import make_vec_env
+    from sila_core.learning.algorithms import local_vec_env
 
     cfg = tiny(total_steps=0, train_reward={"k_velocity": 0.0})
     assert TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
-    venv = make_vec_env(cfg, motion)
+    venv = local_vec_env(cfg, motion)
     try:
         venv.seed(0)  # else the random start phase comes from OS entropy (SB3 seeds it in learn)
         venv.reset()
@@ -158,11 +158,11 @@ def test_pooled_joint_scales_share_one_scale_per_channel_in_training_and_evaluat
     """pool_joint_scales: each tracking channel is divided by one scale for its 15 joints, and the
     saved policy's normaliser gives the policy exactly the inputs the training envs gave it."""
     from sila_core.learning import ObsNormalizer
-    from sila_core.learning.algorithms import make_vec_env
+    from sila_core.learning.algorithms import local_vec_env
     from sila_core.learning.features import TRACKING_JOINT_CHANNELS
 
     cfg = tiny(policy_features="tracking", pool_joint_scales=True, total_steps=512, eval_every=10_000)
-    venv = make_vec_env(cfg, motion)
+    venv = local_vec_env(cfg, motion)
     try:
         venv.seed(0)
         venv.reset()
@@ -348,9 +348,11 @@ def test_cli_train_env_workers(tmp_path: Path, capsys) -> None:
     from orchestrator.cli import build_parser
     from orchestrator.commands.train import _checked_config
 
-    argv = ["train", str(MOTION_PATH), "--n-envs", "4", "--env-workers", "2"]
+    argv = ["train", str(MOTION_PATH), "--n-envs", "4", "--env-workers", "2", "--no-async-rollouts"]
     assert _checked_config(build_parser().parse_args(argv)).env_workers == 2
     assert _checked_config(build_parser().parse_args(argv[:2])).env_workers == 0  # the preset's
+    for flag, value in (("--async-rollouts", True), ("--no-async-rollouts", False)):
+        assert _checked_config(build_parser().parse_args([*argv[:2], flag])).async_rollouts is value
     bad = tmp_path / "bad"
     assert main(["train", str(MOTION_PATH), "--n-envs", "2", "--env-workers", "3", "--out", str(bad), "--no-progress"]) == 2
     err = capsys.readouterr().err

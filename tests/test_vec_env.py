@@ -19,8 +19,10 @@ from sila_core.motion import random_motion
 
 MOTION = random_motion(2, duration_s=1.0)
 # Short episodes, so a rollout crosses several episode ends (terminal observations, Monitor infos).
+# SB3's synchronous PPO: these vec envs are what it steps (the rollout worker of async_rollouts
+# steps them too, tests/test_async_ppo.py).
 CONFIG = TrainConfig.from_preset("ppo", "fast", n_envs=4, env={"episode_steps": 40}, total_steps=1024, seed=5,
-                                 algo_params={"n_steps": 64, "batch_size": 64, "n_epochs": 2})
+                                 algo_params={"n_steps": 64, "batch_size": 64, "n_epochs": 2}, async_rollouts=False)
 
 
 def factories(step_info: bool) -> list[EnvFactory]:

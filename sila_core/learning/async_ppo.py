@@ -20,7 +20,7 @@ minibatch for minibatch (tested).
 
 from __future__ import annotations
 
-import multiprocessing as mp
+import multiprocessing.util as mp_util
 from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
 
@@ -32,7 +32,7 @@ from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import CloudpickleWrapper
 
-from sila_core.learning.vec_env import _shared
+from sila_core.learning.vec_env import _shared, worker_context
 
 _RESET, _COLLECT, _CALL, _CLOSE = 0, 1, 2, 3
 
@@ -66,10 +66,15 @@ def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None
     torch.set_num_threads(1)
     # OpenBLAS would otherwise spread the actor's small matmuls over every core (15x slower at 256 wide).
     threadpool_limits(1)
-
-    policy = cloudpickle.loads(policy_bytes)
-    actor = NumpyActor(policy, seed)
-    venv = make_venv()
+    try:
+        policy = cloudpickle.loads(policy_bytes)
+        actor = NumpyActor(policy, seed)
+        venv = make_venv()
+    except Exception as exc:  # say why to the first request, then stop
+        conn.recv()
+        conn.send(("error", type(exc).__name__, str(exc)))
+        conn.close()
+        return
     obs_shape, act_dim = tuple(venv.observation_space.shape), int(np.prod(venv.action_space.shape))
     obs_buf, act_buf, rew_buf, start_buf, logp_buf, last_obs_buf, last_done_buf = _buffers(
         raws, n_steps, venv.num_envs, obs_shape, act_dim)
@@ -113,11 +118,23 @@ def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None
                 conn.send(("error", type(exc).__name__, str(exc)))
                 continue
             conn.send(("ok", reply))
-    except (KeyboardInterrupt, EOFError):
-        pass
+    except (KeyboardInterrupt, EOFError, BrokenPipeError, ConnectionResetError):
+        pass  # Ctrl-C, or the learner has gone: nothing is waiting for this worker
     finally:
         venv.close()
         conn.close()
+
+
+def _stop_worker(conn: Any, proc: Any) -> None:
+    try:
+        conn.send((_CLOSE, None))
+    except (BrokenPipeError, EOFError, OSError):
+        pass
+    proc.join(timeout=10)
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
+    conn.close()
 
 
 class AsyncRolloutEnv(VecEnv):
@@ -156,13 +173,16 @@ class AsyncRolloutEnv(VecEnv):
         """Start the worker with a copy of `policy` (its actor collects; its weights follow each collect)."""
         if self._proc is not None:
             return
-        ctx = mp.get_context(self._start_method)
+        ctx = worker_context(self._start_method)
         parent, child = ctx.Pipe()
         payload = CloudpickleWrapper((self._make_venv, cloudpickle.dumps(policy), self._n_steps, self._seed))
-        proc = ctx.Process(target=_worker, args=(child, payload, self._raws), daemon=True)
+        # Not a daemon, so that it may start env workers of its own (TrainConfig.env_workers); the
+        # finaliser stops it before multiprocessing joins children at exit, should nobody close this.
+        proc = ctx.Process(target=_worker, args=(child, payload, self._raws), daemon=False)
         proc.start()
         child.close()
         self._proc, self._conn = proc, parent
+        self._finalizer = mp_util.Finalize(self, _stop_worker, args=(parent, proc), exitpriority=10)
 
     def _request(self, cmd: int, arg: Any) -> Any:
         self._conn.send((cmd, arg))
@@ -171,7 +191,7 @@ class AsyncRolloutEnv(VecEnv):
     def _reply(self) -> Any:
         try:
             msg = self._conn.recv()
-        except EOFError:
+        except (EOFError, ConnectionResetError):
             raise RuntimeError("rollout worker: exited unexpectedly, expected it to answer") from None
         if msg[0] == "error":
             _, kind, text = msg
@@ -195,7 +215,7 @@ class AsyncRolloutEnv(VecEnv):
         truncations, stats = self._reply()
         if stats is not None and self.obs_rms is not None:
             self.obs_rms.mean, self.obs_rms.var, self.obs_rms.count = stats
-        return _Rollout(*self._views[:5], self._views[5], self._views[6], truncations)
+        return _Rollout(*self._views, truncations)
 
     # ---- VecEnv ---------------------------------------------------------------------
     def reset(self) -> Any:
@@ -224,12 +244,9 @@ class AsyncRolloutEnv(VecEnv):
         try:
             if self._pending:
                 self.end_collect()
-            self._conn.send((_CLOSE, None))
-        except (BrokenPipeError, EOFError, RuntimeError, ValueError):
+        except (RuntimeError, ValueError):
             pass
-        self._proc.join(timeout=10)
-        if self._proc.is_alive():
-            self._proc.kill()
+        self._finalizer()  # _stop_worker, once
 
     def _call(self, fn: Callable[[Any], Any]) -> Any:
         if self._proc is None:

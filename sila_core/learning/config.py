@@ -78,7 +78,7 @@ class TrainConfig:
     # PPO only. True: a worker process collects each rollout while this process learns from the
     # one before (sila_core.learning.async_ppo): the rollouts are one update stale, corrected as in
     # decoupled PPO, and the two overlap on two cores. False: SB3's PPO, collect then update.
-    async_rollouts: bool = False
+    async_rollouts: bool = True
     hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
@@ -150,8 +150,6 @@ class TrainConfig:
             raise ConfigError(f"async_rollouts: {shown(self.async_rollouts)}, expected true or false")
         if self.async_rollouts and self.algo != "ppo":
             raise ConfigError(f"async_rollouts: true for {self.algo}, expected it only with algo ppo")
-        if self.async_rollouts and isinstance(self.algo_params, Mapping) and self.algo_params.get("use_sde"):
-            raise ConfigError("async_rollouts: not available with algo_params.use_sde, expected use_sde false")
         if not isinstance(self.pool_joint_scales, bool):
             raise ConfigError(f"pool_joint_scales: {shown(self.pool_joint_scales)}, expected true or false")
         self._check_algo_params()
@@ -163,6 +161,8 @@ class TrainConfig:
                 )
             if self.algo_params.get("use_sde"):
                 raise ConfigError("per_joint_actor: not available with algo_params.use_sde, expected use_sde false")
+        if self.async_rollouts and self.algo_params.get("use_sde"):
+            raise ConfigError("async_rollouts: not available with algo_params.use_sde, expected use_sde false")
         if self.pool_joint_scales and not (self.normalize_observations and self.policy_features in TRACKING_SETS):
             raise ConfigError(
                 "pool_joint_scales: true, expected it only with normalize_observations: true and policy_features: "

@@ -22,6 +22,7 @@ _PAPER_COMMON: dict[str, Any] = {
     "train_velocity_window": 1,
     "env": EnvConfig(),  # absolute targets, random start, 2000-step episodes
     "eval_every": 50_000,
+    "async_rollouts": False,  # SB3's PPO as the paper ran it (SAC has no rollouts)
 }
 
 PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
@@ -55,6 +56,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
+        "async_rollouts": False,  # PPO's
         "hidden_sizes": (128, 128),  # the critics
         "per_joint_actor": (64, 64),
         "reward_offset": 1.0,  # centred rewards for the critics
@@ -73,8 +75,10 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
 # One policy for every word: `fast` on a mix of words, strings and curves at 2-8 letters/s, with
 # inputs that do not identify the motion.
 _SPELL: dict[str, Any] = {"policy_features": "tracking_no_phase", "motion_mix": MotionMix(), "eval_every": 50_000}
-# The spelling policy was trained with `fast` PPO's earlier learner; its preset keeps it.
-PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh", "per_joint_actor": (64, 64), "hidden_sizes": (256, 256)}
+# The spelling policy was trained with `fast` PPO's earlier learner and SB3's synchronous loop; its
+# preset keeps both.
+PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh", "per_joint_actor": (64, 64), "hidden_sizes": (256, 256),
+                                   "async_rollouts": False}
 PRESET_VALUES[("sac", "spell")] = {**PRESET_VALUES[("sac", "fast")], **_SPELL}
 
 

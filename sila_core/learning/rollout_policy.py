@@ -52,9 +52,9 @@ class NumpyActor:
     `load(policy)` copies the current weights; `sample(obs)` -> (actions, log_probs)."""
 
     def __init__(self, policy: Any, seed: int) -> None:
-        from sila_core.learning.policies import PerJointActorCriticPolicy
-
         from stable_baselines3.common.torch_layers import FlattenExtractor
+
+        from sila_core.learning.policies import PerJointActorCriticPolicy
 
         if getattr(policy, "use_sde", False) or getattr(policy, "squash_output", False):
             raise TypeError("rollout policy: gSDE or squashed actions, expected SB3's diagonal Gaussian")

@@ -57,6 +57,16 @@ class InProcessVecEnv(DummyVecEnv):
         return self.buf_obs[None].copy()
 
 
+def worker_context(start_method: str) -> Any:
+    """The multiprocessing context for training workers."""
+    ctx = mp.get_context(start_method)
+    if start_method == "forkserver":
+        # Workers fork from a server that has imported torch, SB3 and the env once (~2 s a worker
+        # otherwise); no effect once this process's server is running.
+        ctx.set_forkserver_preload(["sila_core.learning.algorithms", "sila_core.learning.async_ppo"])
+    return ctx
+
+
 def _shared(shape: tuple[int, ...], dtype: Any) -> tuple[Any, np.ndarray]:
     raw = mp.RawArray("b", max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize))
     return raw, np.frombuffer(raw, dtype=dtype, count=int(np.prod(shape))).reshape(shape)
@@ -126,7 +136,7 @@ class SharedMemoryVecEnv(VecEnv):
         self._actions, self._obs, self._rews, self._flags = _views(raws, n_envs, self._obs_shape, self._act_shape)
         bounds = np.linspace(0, n_envs, n_workers + 1).round().astype(int)
         self._groups = [range(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
-        ctx = mp.get_context(start_method)
+        ctx = worker_context(start_method)
         self._conns, self._procs = [], []
         for group in self._groups:
             parent, child = ctx.Pipe()
