@@ -39,6 +39,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--env-workers", type=number(0, 256, integer=True), default=None,
                    help="worker processes that step the training envs through shared memory "
                         "(default: the preset's, 0 = in this process)")
+    p.add_argument("--async-rollouts", action=argparse.BooleanOptionalAction, default=None,
+                   help="PPO: a worker process collects each rollout while this one learns from the one before "
+                        "(one update stale; default: the preset's)")
     p.add_argument("--eval-every", type=number(1, STEPS_MAX, integer=True), default=None,
                    help="env steps between evaluations (default: the preset's)")
     p.add_argument("--hidden", default=None, help="MLP hidden sizes, comma-separated, e.g. 1024,512")
@@ -61,6 +64,8 @@ def _overrides(args: argparse.Namespace) -> dict:
         over["n_envs"] = args.n_envs
     if args.env_workers is not None:
         over["env_workers"] = args.env_workers
+    if args.async_rollouts is not None:
+        over["async_rollouts"] = args.async_rollouts
     if args.eval_every is not None:
         over["eval_every"] = args.eval_every
     if args.hidden:
