@@ -176,8 +176,25 @@ def test_a_diverged_policy_stops_training_with_the_workers_error(motion) -> None
         venv.close()
 
 
+def test_a_zip_of_sb3s_ppo_goes_on_training_asynchronously(motion, tmp_path: Path) -> None:
+    sync = _config(async_rollouts=False)
+    venv = local_vec_env(sync, motion)
+    build_model(sync, venv).save(tmp_path / "sb3.zip")
+    venv.close()
+    handle = make_vec_env(_config(), motion)
+    try:
+        model = AsyncPPO.load(tmp_path / "sb3.zip", env=handle, device="cpu")
+        model.learn(512)
+        assert model.num_timesteps == 512 and isinstance(model.rollout_buffer.weights, np.ndarray)
+    finally:
+        handle.close()
+
+
 def test_async_rollouts_config() -> None:
     assert TrainConfig().async_rollouts is True and TrainConfig.from_preset("ppo", "paper").async_rollouts is False
+    for config in (TrainConfig(), TrainConfig.from_preset("sac")):  # config.json files written before the key
+        before = {k: v for k, v in config.to_dict().items() if k != "async_rollouts"}
+        assert TrainConfig.from_dict(before).async_rollouts is False
     with pytest.raises(ConfigError, match="async_rollouts: true for sac, expected it only with algo ppo"):
         tiny("sac", async_rollouts=True)
     with pytest.raises(ConfigError, match="async_rollouts: 'yes', expected true or false"):

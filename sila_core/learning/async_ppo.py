@@ -21,6 +21,7 @@ minibatch for minibatch (tested).
 from __future__ import annotations
 
 import multiprocessing.util as mp_util
+import pickle
 from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
 
@@ -38,7 +39,7 @@ _RESET, _COLLECT, _CALL, _CLOSE = 0, 1, 2, 3
 
 
 class _Rollout(NamedTuple):
-    """One rollout as the worker wrote it (views into shared memory, valid until the next collect)."""
+    """One rollout as the worker wrote it (views into shared memory, valid until the next begin_collect)."""
 
     observations: np.ndarray  # (n_steps, n_envs, *obs_shape), normalised as the policy saw them
     actions: np.ndarray  # (n_steps, n_envs, act_dim), before clipping to the action space
@@ -50,9 +51,14 @@ class _Rollout(NamedTuple):
     truncations: list[tuple[int, int, np.ndarray]]  # (step, env, terminal observation) at time limits
 
 
+def _shapes(n_steps: int, n_envs: int, obs_shape: tuple[int, ...], act_dim: int) -> list[tuple[int, ...]]:
+    """The shared arrays' shapes, in _Rollout's order (all float32)."""
+    return [(n_steps, n_envs, *obs_shape), (n_steps, n_envs, act_dim), (n_steps, n_envs), (n_steps, n_envs),
+            (n_steps, n_envs), (n_envs, *obs_shape), (n_envs,)]
+
+
 def _buffers(raws: Sequence[Any], n_steps: int, n_envs: int, obs_shape: tuple[int, ...], act_dim: int) -> list[np.ndarray]:
-    shapes = ((n_steps, n_envs, *obs_shape), (n_steps, n_envs, act_dim), (n_steps, n_envs), (n_steps, n_envs),
-              (n_steps, n_envs), (n_envs, *obs_shape), (n_envs,))
+    shapes = _shapes(n_steps, n_envs, obs_shape, act_dim)
     return [np.frombuffer(r, dtype=np.float32, count=int(np.prod(s))).reshape(s) for r, s in zip(raws, shapes, strict=True)]
 
 
@@ -114,10 +120,13 @@ def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None
                     reply = arg.var(venv)
                 else:
                     break
+                msg: tuple = ("ok", reply)
             except Exception as exc:  # the learner re-raises it: a diverged policy, a broken env
-                conn.send(("error", type(exc).__name__, str(exc)))
-                continue
-            conn.send(("ok", reply))
+                msg = ("error", type(exc).__name__, str(exc))
+            try:
+                conn.send(msg)
+            except (pickle.PicklingError, TypeError, AttributeError) as exc:  # pickling fails before anything is sent
+                conn.send(("error", type(exc).__name__, f"the reply cannot be pickled: {exc}"))
     except (KeyboardInterrupt, EOFError, BrokenPipeError, ConnectionResetError):
         pass  # Ctrl-C, or the learner has gone: nothing is waiting for this worker
     finally:
@@ -158,9 +167,7 @@ class AsyncRolloutEnv(VecEnv):
         probe.close()
         self._make_venv, self._n_steps, self._seed, self._start_method = make_venv, n_steps, seed, start_method
         obs_shape, act_dim = tuple(observation_space.shape), int(np.prod(action_space.shape))
-        sizes = ((n_steps, n_envs, *obs_shape), (n_steps, n_envs, act_dim), (n_steps, n_envs), (n_steps, n_envs),
-                 (n_steps, n_envs), (n_envs, *obs_shape), (n_envs,))
-        self._raws = [_shared(s, np.float32)[0] for s in sizes]
+        self._raws = [_shared(s, np.float32)[0] for s in _shapes(n_steps, n_envs, obs_shape, act_dim)]
         self._views = _buffers(self._raws, n_steps, n_envs, obs_shape, act_dim)
         self._conn: Any = None
         self._proc: Any = None
@@ -171,6 +178,8 @@ class AsyncRolloutEnv(VecEnv):
     # ---- the worker -------------------------------------------------------------------
     def start_worker(self, policy: Any) -> None:
         """Start the worker with a copy of `policy` (its actor collects; its weights follow each collect)."""
+        if self._closed:
+            raise RuntimeError("AsyncRolloutEnv: closed, expected a new vec env (make_vec_env) to train again")
         if self._proc is not None:
             return
         ctx = worker_context(self._start_method)
@@ -202,7 +211,10 @@ class AsyncRolloutEnv(VecEnv):
         """Start collecting the next rollout with `policy`'s current weights; returns at once."""
         if self._pending:
             raise RuntimeError("begin_collect: a rollout is already being collected, expected end_collect first")
-        self._conn.send((_COLLECT, {k: v.detach().cpu().numpy().copy() for k, v in policy.state_dict().items()}))
+        try:
+            self._conn.send((_COLLECT, {k: v.detach().cpu().numpy().copy() for k, v in policy.state_dict().items()}))
+        except (BrokenPipeError, ConnectionResetError):
+            raise RuntimeError("rollout worker: exited unexpectedly, expected it to collect") from None
         self._pending = True
 
     @property
@@ -211,6 +223,8 @@ class AsyncRolloutEnv(VecEnv):
 
     def end_collect(self) -> _Rollout:
         """Wait for the rollout begun by begin_collect."""
+        if not self._pending:
+            raise RuntimeError("end_collect: no rollout is being collected, expected begin_collect first")
         self._pending = False
         truncations, stats = self._reply()
         if stats is not None and self.obs_rms is not None:
@@ -221,10 +235,10 @@ class AsyncRolloutEnv(VecEnv):
     def reset(self) -> Any:
         if self._proc is None:
             raise RuntimeError("AsyncRolloutEnv.reset: no worker yet, expected AsyncPPO to start it")
-        if self._pending:  # a rollout begun before a reset is dropped
+        if self._pending:  # a rollout begun before a reset is not used (its observations stay in the statistics)
             self.end_collect()
         stats = None if self.obs_rms is None else (self.obs_rms.mean.copy(), self.obs_rms.var.copy(), float(self.obs_rms.count))
-        obs = self._request(_RESET, (self._seeds[0] if self._seeds else None, stats))
+        obs = self._request(_RESET, (self._seeds[0], stats))
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -270,7 +284,7 @@ class AsyncRolloutEnv(VecEnv):
         if self._proc is None:  # SB3 asks before learn(); the worker's envs are the factory's, Monitor included
             from stable_baselines3.common.monitor import Monitor
 
-            return [wrapper_class is Monitor] * self.num_envs
+            return [wrapper_class is Monitor] * len(list(self._get_indices(indices)))
         return self._call(lambda venv: venv.env_is_wrapped(wrapper_class, indices))
 
     def get_images(self) -> Sequence[np.ndarray | None]:
@@ -309,9 +323,10 @@ class AsyncPPO(PPO):
 
     Saved zips load with PPO.load (the policy and hyperparameters are PPO's)."""
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs.setdefault("rollout_buffer_class", ProximalRolloutBuffer)
-        super().__init__(*args, **kwargs)
+    def _setup_model(self) -> None:
+        # Also when loading a zip saved by SB3's PPO, which names its own buffer class.
+        self.rollout_buffer_class = ProximalRolloutBuffer
+        super()._setup_model()
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "rollout_buffer_class"]
@@ -370,7 +385,7 @@ class AsyncPPO(PPO):
 
     def train(self) -> None:
         """SB3's PPO.train with the surrogate clipped against the proximal policy and each
-        sample weighted by proximal / behaviour probability (1 without staleness)."""
+        sample weighted by proximal / behaviour probability (about 1 without staleness)."""
         import torch as th
         import torch.nn.functional as F
 

@@ -75,10 +75,11 @@ class TrainConfig:
     # Worker processes that step the n_envs envs (sila_core.learning.vec_env), 0: this process.
     # The numbers are the same either way; only the speed differs.
     env_workers: int = 0
-    # PPO only. True: a worker process collects each rollout while this process learns from the
-    # one before (sila_core.learning.async_ppo): the rollouts are one update stale, corrected as in
+    # PPO. True: a worker process collects each rollout while this process learns from the one
+    # before (sila_core.learning.async_ppo): the rollouts are one update stale, corrected as in
     # decoupled PPO, and the two overlap on two cores. False: SB3's PPO, collect then update.
-    async_rollouts: bool = True
+    # None: True for PPO, False for SAC (which has no rollouts).
+    async_rollouts: bool | None = None
     hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
@@ -146,6 +147,8 @@ class TrainConfig:
             raise ConfigError(f"normalize_observations: {shown(self.normalize_observations)}, expected true or false")
         if self.motion_mix is not None and not isinstance(self.motion_mix, MotionMix):
             raise ConfigError(f"motion_mix: {type(self.motion_mix).__name__}, expected a MotionMix or null")
+        if self.async_rollouts is None:
+            object.__setattr__(self, "async_rollouts", self.algo == "ppo")
         if not isinstance(self.async_rollouts, bool):
             raise ConfigError(f"async_rollouts: {shown(self.async_rollouts)}, expected true or false")
         if self.async_rollouts and self.algo != "ppo":
@@ -261,6 +264,8 @@ class TrainConfig:
         unknown = sorted(set(data) - known)
         if unknown:
             raise ConfigError(f"unknown TrainConfig key(s) {', '.join(unknown)}, expected some of {', '.join(sorted(known))}")
+        # A config.json written before async_rollouts existed describes a run of SB3's loop.
+        data.setdefault("async_rollouts", False)
         env = data.get("env")
         if isinstance(env, Mapping):
             data["env"] = EnvConfig.from_dict(dict(env))

@@ -22,7 +22,7 @@ _PAPER_COMMON: dict[str, Any] = {
     "train_velocity_window": 1,
     "env": EnvConfig(),  # absolute targets, random start, 2000-step episodes
     "eval_every": 50_000,
-    "async_rollouts": False,  # SB3's PPO as the paper ran it (SAC has no rollouts)
+    "async_rollouts": False,  # SB3's PPO as the paper ran it
 }
 
 PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
@@ -56,7 +56,6 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "async_rollouts": False,  # PPO's
         "hidden_sizes": (128, 128),  # the critics
         "per_joint_actor": (64, 64),
         "reward_offset": 1.0,  # centred rewards for the critics
@@ -87,6 +86,7 @@ def preset_values(algo: str, preset: str) -> dict[str, Any]:
     from sila_core.learning.config import TrainConfig
 
     values = TrainConfig().to_dict()
+    values["async_rollouts"] = None  # the algorithm's default unless the preset says
     for key, val in PRESET_VALUES[(algo, preset)].items():
         if isinstance(val, (EnvConfig, MotionMix)):
             val = val.to_dict()

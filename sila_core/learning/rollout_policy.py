@@ -49,7 +49,7 @@ def _forward(x: np.ndarray, layers: list[tuple[np.ndarray, np.ndarray, str | Non
 class NumpyActor:
     """The Gaussian of an SB3 PPO policy (MLP or sila_core.learning.policies' per-joint actor).
 
-    `load(policy)` copies the current weights; `sample(obs)` -> (actions, log_probs)."""
+    `load(policy)` copies the current weights; `sample(obs)` -> (actions, their log-probabilities)."""
 
     def __init__(self, policy: Any, seed: int) -> None:
         from stable_baselines3.common.torch_layers import FlattenExtractor
@@ -62,7 +62,9 @@ class NumpyActor:
             raise TypeError(f"rollout policy: features extractor {type(policy.pi_features_extractor).__name__}, "
                             "expected SB3's FlattenExtractor")
         self.per_joint = isinstance(policy, PerJointActorCriticPolicy)
-        self.rng = np.random.default_rng(seed)
+        # A stream of its own: default_rng(seed) would repeat env 0's (gymnasium seeds it seed + 0).
+        self.rng = np.random.default_rng([seed, 0xAC7])
+        self._one_hot = np.eye(NUM_JOINTS, dtype=np.float32)
         self.load(policy)
 
     def load(self, policy: Any) -> None:
@@ -75,7 +77,6 @@ class NumpyActor:
         self.head_w, self.head_b = head.weight.detach().numpy().T.copy(), head.bias.detach().numpy().copy()
         self.log_std = policy.log_std.detach().numpy().astype(np.float32).copy()
         self.std = np.exp(self.log_std)
-        self._one_hot = np.eye(NUM_JOINTS, dtype=np.float32)
 
     def mean(self, obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
@@ -89,10 +90,6 @@ class NumpyActor:
         x[:, :, 1 + len(TRACKING_JOINT_CHANNELS):] = self._one_hot
         latent = _forward(x.reshape(n * NUM_JOINTS, -1), self.trunk)
         return (latent @ self.head_w + self.head_b).reshape(n, NUM_JOINTS)
-
-    def log_prob(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
-        z = (actions - self.mean(obs)) / self.std
-        return (-0.5 * z * z - self.log_std - _LOG_SQRT_2PI).sum(axis=1)
 
     def sample(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         mu = self.mean(obs)
