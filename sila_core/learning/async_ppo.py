@@ -62,6 +62,16 @@ def _buffers(raws: Sequence[Any], n_steps: int, n_envs: int, obs_shape: tuple[in
     return [np.frombuffer(r, dtype=np.float32, count=int(np.prod(s))).reshape(s) for r, s in zip(raws, shapes, strict=True)]
 
 
+def _rms_state(rms: Any) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """VecNormalize's running statistics as plain values, to cross the pipe (None without them)."""
+    return None if rms is None else (rms.mean.copy(), rms.var.copy(), float(rms.count))
+
+
+def _load_rms(rms: Any, state: tuple[np.ndarray, np.ndarray, float] | None) -> None:
+    if rms is not None and state is not None:
+        rms.mean, rms.var, rms.count = state
+
+
 def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None:
     import torch
     from threadpoolctl import threadpool_limits
@@ -94,8 +104,7 @@ def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None
                     seed0, stats = arg
                     if seed0 is not None:
                         venv.seed(seed0)
-                    if stats is not None and hasattr(venv, "obs_rms"):
-                        venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats
+                    _load_rms(getattr(venv, "obs_rms", None), stats)
                     last_obs = venv.reset()
                     last_starts = np.ones(venv.num_envs, dtype=np.float32)
                     reply: Any = last_obs
@@ -113,9 +122,7 @@ def _worker(conn: Any, payload: CloudpickleWrapper, raws: Sequence[Any]) -> None
                                 truncations.append((t, int(i), np.asarray(infos[i]["terminal_observation"], dtype=np.float32)))
                         last_obs, last_starts = new_obs, dones.astype(np.float32)
                     last_obs_buf[:], last_done_buf[:] = last_obs, last_starts
-                    rms = getattr(venv, "obs_rms", None)
-                    stats = None if rms is None else (rms.mean.copy(), rms.var.copy(), float(rms.count))
-                    reply = (truncations, stats)
+                    reply = (truncations, _rms_state(getattr(venv, "obs_rms", None)))
                 elif cmd == _CALL:
                     reply = arg.var(venv)
                 else:
@@ -227,8 +234,7 @@ class AsyncRolloutEnv(VecEnv):
             raise RuntimeError("end_collect: no rollout is being collected, expected begin_collect first")
         self._pending = False
         truncations, stats = self._reply()
-        if stats is not None and self.obs_rms is not None:
-            self.obs_rms.mean, self.obs_rms.var, self.obs_rms.count = stats
+        _load_rms(self.obs_rms, stats)
         return _Rollout(*self._views, truncations)
 
     # ---- VecEnv ---------------------------------------------------------------------
@@ -237,8 +243,7 @@ class AsyncRolloutEnv(VecEnv):
             raise RuntimeError("AsyncRolloutEnv.reset: no worker yet, expected AsyncPPO to start it")
         if self._pending:  # a rollout begun before a reset is not used (its observations stay in the statistics)
             self.end_collect()
-        stats = None if self.obs_rms is None else (self.obs_rms.mean.copy(), self.obs_rms.var.copy(), float(self.obs_rms.count))
-        obs = self._request(_RESET, (self._seeds[0], stats))
+        obs = self._request(_RESET, (self._seeds[0], _rms_state(self.obs_rms)))
         self._reset_seeds()
         self._reset_options()
         return obs
