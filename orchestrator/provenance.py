@@ -1,7 +1,9 @@
-"""The sweep folder's identity files: spec.yaml (resolved) and provenance.json (commit, seeds, runs).
+"""The sweep folder's identity files: spec.yaml (resolved), train_configs.json (what its presets
+resolved to) and provenance.json (commit, seeds, runs).
 
 A folder belongs to one spec. Running a different spec under the same name is refused instead of
-silently mixing two sweeps' rows in one table.
+silently mixing two sweeps' rows in one table, and so is the same spec once a preset it names has
+changed its values.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from sila_core.util.io import git_commit, git_dirty, write_text
 
 SPEC_FILE = "spec.yaml"
 PROVENANCE_FILE = "provenance.json"
+TRAIN_CONFIGS_FILE = "train_configs.json"
 
 
 def spec_seeds(spec: SweepSpec) -> dict[str, Any]:
@@ -97,7 +100,60 @@ def check_folder(spec: SweepSpec, folder: Path) -> bool:
     return True
 
 
-def prepare_folder(spec: SweepSpec, folder: Path, run_info: dict[str, Any], resuming: bool | None = None) -> bool:
+def _stored_train_configs(folder: Path) -> dict[str, dict[str, Any]] | None:
+    """What this folder's trials trained with: train_configs.json, or for a folder written before
+    that file existed, the config.json of each grid trial's model (None when neither is there)."""
+    path = folder / TRAIN_CONFIGS_FILE
+    if path.exists():
+        try:
+            stored = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, ValueError):
+            stored = None
+        if not isinstance(stored, dict) or not all(isinstance(v, dict) for v in stored.values()):
+            raise ConfigError(f"{path}: not readable, expected the {TRAIN_CONFIGS_FILE} this sweep wrote")
+        return stored
+    found: dict[str, dict[str, Any]] = {}
+    for cfg_path in sorted((folder / "models").glob("*/config.json")):
+        try:
+            config = json.loads(cfg_path.read_text())
+        except (OSError, UnicodeDecodeError, ValueError):
+            continue  # a run that did not get as far as a whole config.json tells nothing
+        if isinstance(config, dict) and isinstance(config.get("algo"), str):
+            config.pop("seed", None)
+            found.setdefault(f"grid.train.{config['algo']}", config)
+    return found or None
+
+
+def check_train_configs(folder: Path, configs: dict[str, dict[str, Any]]) -> None:
+    """Refuse to resume when a preset now resolves to other values than the folder's trials ran with.
+
+    Only the keys the folder recorded are compared: a TrainConfig field added since keeps, by its
+    default, the behaviour the trials had."""
+    stored = _stored_train_configs(folder)
+    for where, old in (stored or {}).items():
+        new = configs.get(where)
+        if new is not None:
+            new = {k: new.get(k) for k in old}
+        if new is not None and new != old:
+            key = _first_difference(old, new)
+            old_v, new_v = _lookup(old, key), _lookup(new, key)
+            raise ConfigError(
+                f"{folder}: {where} (preset {new.get('preset')!r}) now resolves to {key}={new_v!r}, but this "
+                f"sweep's trials ran with {key}={old_v!r}; expected the same training config to resume; "
+                "rename the sweep or remove the folder"
+            )
+
+
+def _lookup(d: dict[str, Any], dotted: str) -> Any:
+    for part in dotted.split("."):
+        if not isinstance(d, dict):
+            return None
+        d = d.get(part)  # type: ignore[assignment]
+    return d
+
+
+def prepare_folder(spec: SweepSpec, folder: Path, run_info: dict[str, Any], resuming: bool | None = None,
+                   configs: dict[str, dict[str, Any]] | None = None) -> bool:
     """Create or re-open the sweep folder and log this run. Returns True when resuming.
 
     Call it once every check has passed (`resuming`: what check_folder said then)."""
@@ -106,6 +162,8 @@ def prepare_folder(spec: SweepSpec, folder: Path, run_info: dict[str, Any], resu
     folder.mkdir(parents=True, exist_ok=True)
     if not resuming:
         write_text(folder / SPEC_FILE, dump_spec(spec))
+    if configs and not (folder / TRAIN_CONFIGS_FILE).exists():
+        write_text(folder / TRAIN_CONFIGS_FILE, json.dumps(configs, indent=2, sort_keys=True))
     prov_path = folder / PROVENANCE_FILE
     prov: dict[str, Any] = json.loads(prov_path.read_text()) if prov_path.exists() else {
         "sweep": spec.name,

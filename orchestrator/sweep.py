@@ -25,7 +25,7 @@ from typing import Any
 from orchestrator.backends import ray as ray_backend
 from orchestrator.backends.optuna import check_storage
 from orchestrator.progress import StudyProgress, SweepProgress
-from orchestrator.provenance import check_folder, git_commit, prepare_folder
+from orchestrator.provenance import check_folder, check_train_configs, git_commit, prepare_folder
 from orchestrator.results import TRIALS_SCHEMA, ResultStore, TrialRecord, check_sweep_tables, utc_now
 from orchestrator.sources import Source, build_sources
 from orchestrator.spec import SweepSpec
@@ -36,7 +36,7 @@ from orchestrator.trials import (
     record_best,
     run_trial,
     sweep_motions,
-    validate_training,
+    train_configs,
     write_artifacts,
 )
 from sila_core.errors import ConfigError, SiLaError
@@ -241,13 +241,14 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
     leaves no folder behind (and a resume that fails before its first trial leaves its folder as it was)."""
     opts = options or SweepOptions()
     t0 = time.monotonic()
-    validate_training(spec)  # fail on a bad TrainConfig or a missing motion before Ray starts
+    configs = train_configs(spec)  # fail on a bad TrainConfig or a missing motion before Ray starts
     motions = sweep_motions(spec)
     folder = Path(opts.out_root) / spec.name
     recordings = opts.recordings or spec.recordings
     check_writable(folder)
     resuming = check_folder(spec, folder)
     if resuming:
+        check_train_configs(folder, configs)
         check_sweep_tables(folder)
         db = folder / STUDY_DB
         check_storage(db)
@@ -267,7 +268,7 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
         store = ResultStore(folder)
         sources = build_sources(spec, store, folder / STUDY_DB)
         resumed = prepare_folder(spec, folder, {"address": opts.address or "local", "recordings": recordings},
-                                 resuming)
+                                 resuming, configs)
         per_trial = spec.execution.num_cpus_per_trial
         concurrency = opts.max_concurrent or spec.execution.max_concurrent or max(1, int(cluster.cpus // per_trial))
         hp = spec.hyperparameter

@@ -14,6 +14,7 @@ which Ray carries back through its object store; the driver writes them into the
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import os
 import shutil
@@ -355,18 +356,29 @@ def record_best(spec: SweepSpec, row: dict[str, Any], ctx: TrialContext, model: 
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def validate_training(spec: SweepSpec) -> None:
-    """Build every TrainConfig the sweep will use once, at load, so a bad key fails before Ray starts."""
+def train_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
+    """Build every TrainConfig the sweep will use once, at load, so a bad key fails before Ray starts.
+
+    Returns them as `to_dict()` without the seed, keyed by where they come from (`grid.train.ppo`,
+    `hyperparameter.train` without its searched keys): what a resumed sweep must still resolve to."""
     if spec.kind == "pd_tuning":
-        return
+        return {}
     from orchestrator.backends.optuna import distribution
     from sila_core.learning import TrainConfig
 
-    def check(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any]) -> None:
+    out: dict[str, dict[str, Any]] = {}
+
+    def build(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any], eval_steps: int | None) -> None:
+        overrides = tspec.config_overrides(0, algo_params)
+        if eval_steps is not None:
+            overrides["eval_steps"] = eval_steps
         try:
-            TrainConfig.from_preset(algo, tspec.preset, **tspec.config_overrides(0, algo_params))
+            config = TrainConfig.from_preset(algo, tspec.preset, **overrides).to_dict()
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
+        config.pop("seed")
+        config["algo_params"] = {k: v for k, v in config["algo_params"].items() if k not in algo_params}
+        out[where] = json.loads(json.dumps(config))  # as train_configs.json will read back
 
     if spec.kind == "hyperparameter":
         hp = spec.hyperparameter
@@ -375,9 +387,10 @@ def validate_training(spec: SweepSpec) -> None:
         for name, rng in hp.space.items():
             dist = distribution(name, rng)
             first[name] = dist.choices[0] if hasattr(dist, "choices") else dist.low  # type: ignore[attr-defined]
-        check("hyperparameter.train", hp.algo, hp.train, first)
+        build("hyperparameter.train", hp.algo, hp.train, first, None)
     else:
         grid = spec.grid
         assert grid is not None
         for algo in grid.algos:
-            check(f"grid.train.{algo}", algo, grid.train_for(algo), {})
+            build(f"grid.train.{algo}", algo, grid.train_for(algo), {}, grid.eval_steps)
+    return out

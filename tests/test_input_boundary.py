@@ -18,11 +18,12 @@ from orchestrator.backends import ray as ray_backend
 from orchestrator.cli import main
 from orchestrator.commands.query import query
 from orchestrator.inputs import load_motion_file
-from orchestrator.provenance import check_folder, prepare_folder
+from orchestrator.provenance import TRAIN_CONFIGS_FILE, check_folder, check_train_configs, prepare_folder
 from orchestrator.report import write_report
 from orchestrator.results import ResultStore
 from orchestrator.spec import load_spec
 from orchestrator.sweep import SweepOptions, run_sweep
+from orchestrator.trials import train_configs
 from sila_core.errors import ConfigError, MotionError
 
 SHIPPED_A = REPO_ROOT / "sila_core" / "motion" / "shipped" / "A.parquet"
@@ -161,6 +162,31 @@ def test_the_same_spec_copied_elsewhere_is_the_same_sweep(tmp_path: Path):
     other = load_spec(write_spec(tmp_path / "b", {**doc, "seed": 3}))
     with pytest.raises(ConfigError, match=r"different spec \(seed differs\)"):
         check_folder(other, folder)
+
+
+def test_a_folder_from_before_train_configs_is_checked_against_its_models(tmp_path: Path):
+    doc = {"name": "g", "kind": "grid", "seed": 0, "grid": {"letters": ["A"], "motions": "shipped", "algos": ["ppo"],
+                                                           "train": {"ppo": {"preset": "paper-tuned"}}}}
+    spec = spec_of(doc)
+    configs = train_configs(spec)
+    folder = tmp_path / "g"
+    model = folder / "models" / "A-ppo-s0"
+    model.mkdir(parents=True)
+    # A config.json as an older SiLa wrote it: its own seed, no field added since.
+    old = {**configs["grid.train.ppo"], "seed": 0}
+    del old["async_rollouts"]
+    (model / "config.json").write_text(json.dumps(old))
+    (folder / "models" / "B-ppo-s0").mkdir()
+    (folder / "models" / "B-ppo-s0" / "config.json").write_text('{"algo": "ppo", "total_')  # cut short: no say
+    check_train_configs(folder, configs)
+    old["algo_params"] = {**old["algo_params"], "n_epochs": 10}
+    (model / "config.json").write_text(json.dumps(old))
+    with pytest.raises(ConfigError, match=r"now resolves to algo_params.n_epochs=5, but this sweep's trials ran "
+                                          r"with algo_params.n_epochs=10; expected the same training config"):
+        check_train_configs(folder, configs)
+    (folder / TRAIN_CONFIGS_FILE).write_text("[1, 2")
+    with pytest.raises(ConfigError, match=r"train_configs.json: not readable, expected the train_configs.json"):
+        check_train_configs(folder, configs)
 
 
 def test_feasibility_is_checked_before_anything_is_written(ray_local, tmp_path: Path):  # noqa: F811

@@ -8,7 +8,7 @@ import pytest
 from sweep_helpers import REPO_ROOT, spec_of, tiny_hp, tiny_pd, write_spec
 
 from orchestrator.spec import dump_spec, load_spec, parse_spec
-from orchestrator.trials import validate_training
+from orchestrator.trials import train_configs
 from sila_core.errors import ConfigError
 
 SHIPPED = sorted((REPO_ROOT / "sweeps").glob("*.yaml"))
@@ -86,7 +86,7 @@ def test_bad_training_key_is_caught_before_ray_starts():
     doc = tiny_hp()
     doc["hyperparameter"]["train"]["overrides"] = {"learning_speed": 1}
     with pytest.raises(ConfigError, match=r"^hyperparameter.train: unknown TrainConfig key\(s\) learning_speed"):
-        validate_training(spec_of(doc))
+        train_configs(spec_of(doc))
 
 
 def test_resolved_spec_round_trips():
@@ -100,7 +100,7 @@ def test_resolved_spec_round_trips():
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
 def test_shipped_specs_load_and_validate(path: Path):
     spec = load_spec(path)
-    validate_training(spec)
+    train_configs(spec)
     assert spec.name == path.stem
 
 
