@@ -80,6 +80,12 @@ def test_update_without_staleness_is_sb3_ppo_train(motion) -> None:
         model.train()
     for (name, a), b in zip(sb3.policy.state_dict().items(), ours.policy.state_dict().values(), strict=True):
         assert torch.equal(a, b), name
+    # The same diagnostics as SB3 logs, with the same values for the same update.
+    logged, theirs = ours.logger.name_to_value, sb3.logger.name_to_value
+    for key in ("entropy_loss", "policy_gradient_loss", "value_loss", "approx_kl", "clip_fraction", "loss",
+                "explained_variance", "std"):
+        assert logged[f"train/{key}"] == pytest.approx(theirs[f"train/{key}"], rel=1e-6, abs=1e-9), key
+    assert logged["train/behaviour_weight_std"] == 0.0  # no staleness
     assert not torch.equal(sb3.policy.action_net.weight, build_model(config, sb3.env).policy.action_net.weight)
     sb3.env.close()
     ours.env.close()

@@ -399,7 +399,9 @@ class AsyncPPO(PPO):
         clip_range = self.clip_range(self._current_progress_remaining)
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
         continue_training = True
+        pg_losses, value_losses, entropy_losses, clip_fractions = [], [], [], []
         for _ in range(self.n_epochs):
+            approx_kls = []  # SB3 logs the last epoch's
             for data in self.rollout_buffer.get(self.batch_size):
                 values, log_prob, entropy = self.policy.evaluate_actions(data.observations, data.actions)
                 values = values.flatten()
@@ -416,10 +418,15 @@ class AsyncPPO(PPO):
                 value_loss = F.mse_loss(data.returns, values_pred)
                 entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
                 loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+                with th.no_grad():  # SB3's diagnostics, here against the proximal policy
+                    log_ratio = log_prob - data.old_log_prob
+                    approx_kl = th.mean((th.exp(log_ratio) - 1) - log_ratio).item()
+                    clip_fractions.append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+                pg_losses.append(policy_loss.item())
+                value_losses.append(value_loss.item())
+                entropy_losses.append(entropy_loss.item())
+                approx_kls.append(approx_kl)
                 if self.target_kl is not None:
-                    with th.no_grad():
-                        log_ratio = log_prob - data.old_log_prob
-                        approx_kl = th.mean((th.exp(log_ratio) - 1) - log_ratio).item()
                     if approx_kl > 1.5 * self.target_kl:
                         continue_training = False
                         break
@@ -430,5 +437,19 @@ class AsyncPPO(PPO):
             self._n_updates += 1
             if not continue_training:
                 break
+        from stable_baselines3.common.utils import explained_variance
+
+        buf = self.rollout_buffer
+        self.logger.record("train/entropy_loss", np.mean(entropy_losses))
+        self.logger.record("train/policy_gradient_loss", np.mean(pg_losses))
+        self.logger.record("train/value_loss", np.mean(value_losses))
+        self.logger.record("train/approx_kl", np.mean(approx_kls))
+        self.logger.record("train/clip_fraction", np.mean(clip_fractions))
+        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/explained_variance", explained_variance(buf.values.flatten(), buf.returns.flatten()))
+        # How far the one-update-stale behaviour policy was from the proximal one (all 1 when not at all).
+        self.logger.record("train/behaviour_weight_std", float(np.std(buf.weights)))
+        if hasattr(self.policy, "log_std"):
+            self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/clip_range", clip_range)
