@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import json
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ from stable_baselines3 import PPO
 from train_helpers import tiny
 
 from sila_core.errors import ConfigError
-from sila_core.learning import TrainConfig, read_curve, train
+from sila_core.learning import TrainConfig, train
 from sila_core.learning.algorithms import build_model, local_vec_env, make_vec_env
 from sila_core.learning.async_ppo import AsyncPPO, AsyncRolloutEnv
 from sila_core.learning.rollout_policy import NumpyActor
@@ -148,25 +147,6 @@ def test_same_seed_same_run(motion, tmp_path: Path) -> None:
     assert [c.reward for c in workers.curve] == [c.reward for c in a.curve]
     loaded = PPO.load(tmp_path / "a" / "model.zip", device="cpu")  # a plain SB3 PPO zip
     assert loaded.num_timesteps == 1024
-
-
-def test_an_interrupted_async_run_resumes(motion, tmp_path: Path) -> None:
-    config = _config(total_steps=1536)
-
-    class Crash(Exception):
-        pass
-
-    def crash(point) -> bool:
-        if point.steps >= 512:
-            raise Crash
-        return False
-
-    with pytest.raises(Crash):
-        train(config, motion, tmp_path, on_evaluation=crash)
-    result = train(config, motion, tmp_path, resume=True)
-    assert json.loads((tmp_path / "run.json").read_text())["resumed_from_steps"] == 512
-    assert [c.steps for c in read_curve(tmp_path / "curve.parquet")] == [0, 512, 1024, 1536]
-    assert result.final_reward > 0
 
 
 def test_a_diverged_policy_stops_training_with_the_workers_error(motion) -> None:

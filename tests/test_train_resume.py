@@ -22,9 +22,10 @@ def _config(**kw) -> TrainConfig:
     return TrainConfig.from_preset("ppo", "fast", **values)
 
 
-def test_an_interrupted_run_resumes_where_it_stopped(tmp_path: Path) -> None:
+@pytest.mark.parametrize("async_rollouts", [False, True], ids=["sb3-loop", "async"])
+def test_an_interrupted_run_resumes_where_it_stopped(tmp_path: Path, async_rollouts: bool) -> None:
     motion = load_motion(shipped_motion_path("B"))
-    config = _config()
+    config = _config(async_rollouts=async_rollouts)
 
     def crash_after_two(point) -> bool:
         if point.steps >= 1024:
