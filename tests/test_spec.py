@@ -108,3 +108,11 @@ def test_shipped_specs_are_paired_with_quick_versions():
     names = {p.stem for p in SHIPPED}
     for base in ("pd", "ppo", "sac", "letters"):
         assert base in names and f"{base}-quick" in names
+
+
+def test_letters_tuned_trains_what_the_decay_grid_ran():
+    # docs/results.md's Table II ran as the experiment spec before paper-tuned adopted its decay.
+    shipped = train_configs(load_spec(REPO_ROOT / "sweeps" / "letters-tuned.yaml"))
+    ran = train_configs(load_spec(REPO_ROOT / "docs" / "experiments" / "2026-12-18-lr-decay-grid.yaml"))
+    assert shipped == ran
+    assert shipped["grid.train.ppo"]["algo_params"]["learning_rate_final"] == 3e-5

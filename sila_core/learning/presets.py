@@ -43,8 +43,11 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         # The observation with its phase also on a Fourier basis: from the scalar phase alone the
         # policy learns a feedback law of the state that ignores the phase (docs/presets.md).
         "policy_features": "phase_fourier",
+        # The rate falls linearly to a tenth over the 2M steps of Table II: at a constant 3e-4, 2 of
+        # 18 runs collapsed near the end (docs/presets.md).
         "algo_params": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 512, "n_epochs": 5, "gamma": 0.95,
-                        "log_std_init": -1.0, "weight_decay": 1e-4},
+                        "log_std_init": -1.0, "weight_decay": 1e-4,
+                        "learning_rate_final": 3e-5, "learning_rate_anneal_steps": 2_000_000},
     },
     ("sac", "paper"): {
         **_PAPER_COMMON,
