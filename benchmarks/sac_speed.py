@@ -19,11 +19,8 @@ from sila_core.learning import TrainConfig
 
 def variants(gradient_steps: list[int]) -> dict[str, TrainConfig]:
     # The baseline: SB3's SAC defaults with the paper's network on the paper's inputs.
-    defaults = TrainConfig.from_preset("sac", "fast", hidden_sizes=(1024, 512), reward_offset=0.0, n_envs=2,
-                                       policy_features="none", per_joint_actor=None, pool_joint_scales=False,
-                                       algo_params={
-        "train_freq": 1, "gradient_steps": 1, "batch_size": 256, "learning_starts": 1000,
-        "actor_delay_updates": 0, "actor_lr_scale": 1.0})
+    defaults = TrainConfig.from_preset("sac", "paper", algo_params={
+        "train_freq": 1, "gradient_steps": 1, "learning_starts": 1000})  # SB3's one update per transition
     fast = TrainConfig.from_preset("sac", "fast")
     p = fast.algo_params
     actor = "per-joint " + "/".join(map(str, fast.per_joint_actor)) if fast.per_joint_actor else "MLP"
@@ -31,7 +28,7 @@ def variants(gradient_steps: list[int]) -> dict[str, TrainConfig]:
              f"train_freq {p['train_freq']}, gradient_steps {p['gradient_steps']}), {fast.n_envs} envs")
     out = {f"SB3 defaults, 1024/512, paper inputs, {defaults.n_envs} envs": defaults, label: fast}
     for g in gradient_steps:
-        delay = round(int(p["actor_delay_updates"]) * g / int(p["gradient_steps"]))
+        delay = -(-int(p["actor_delay_updates"]) * g // int(p["gradient_steps"]))  # rounded up
         out[f"fast preset, gradient_steps {g} (actor delay {delay})"] = TrainConfig.from_preset(
             "sac", "fast", algo_params={"gradient_steps": g, "actor_delay_updates": delay})
     return out
