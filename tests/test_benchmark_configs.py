@@ -3,7 +3,6 @@ an hour into a benchmark run."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
