@@ -131,10 +131,10 @@ def check_train_configs(folder: Path, configs: dict[str, dict[str, Any]]) -> Non
     default, the behaviour the trials had."""
     stored = _stored_train_configs(folder)
     for where, old in (stored or {}).items():
-        new = configs.get(where)
-        if new is not None:
-            new = {k: new.get(k) for k in old}
-        if new is not None and new != old:
+        if where not in configs:
+            continue
+        new = {k: configs[where].get(k) for k in old}
+        if new != old:
             key = _first_difference(old, new)
             old_v, new_v = _lookup(old, key), _lookup(new, key)
             raise ConfigError(

@@ -24,13 +24,16 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from orchestrator.inputs import SEED_MAX, load_motion_file
 from orchestrator.results import TERM_COLUMNS, utc_now
 from orchestrator.spec import GridSpec, SweepSpec, TrainSpec
 from sila_core.errors import ConfigError
 from sila_core.motion import ReferenceMotion, random_motion, shipped_motion_path
+
+if TYPE_CHECKING:  # for annotations; the functions import sila_core.learning where they use it
+    from sila_core.learning import TrainConfig
 
 RETARGETING = "retargeting"
 
@@ -241,7 +244,7 @@ def _retargeting_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext
 
 
 def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, staging: Path) -> TrialOutcome:
-    from sila_core.learning import TrainConfig, evaluate_policy, train
+    from sila_core.learning import evaluate_policy, train
 
     params = dict(request.params)
     if spec.kind == "hyperparameter":
@@ -261,10 +264,7 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, s
     model_dir = staging / "models" / request.trial_id
     rewards, curve_rows, terms, pruned, steps, model_path = [], [], {}, False, 0, None
     for k, seed in enumerate(seeds):
-        overrides = tspec.config_overrides(seed, algo_params)
-        if spec.grid is not None:
-            overrides["eval_steps"] = spec.grid.eval_steps  # the same protocol as the retargeting row
-        config = TrainConfig.from_preset(algo, tspec.preset, **overrides)
+        config = trial_config(spec, algo, tspec, seed, algo_params)
         out_dir = model_dir / f"seed{seed}" if len(seeds) > 1 else model_dir
         # Prune on the first seed's curve only: later seeds have no comparable running value.
         report = _pruning_callback(ctx, request.trial_id, config.total_steps) if k == 0 else None
@@ -301,6 +301,16 @@ def _training_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, s
         write_recording(result_eval, staging / recording_path(request.trial_id), meta)
         values["recording_path"] = recording_path(request.trial_id)
     return TrialOutcome(mean, values, curve_rows, pruned)
+
+
+def trial_config(spec: SweepSpec, algo: str, tspec: TrainSpec, seed: int, algo_params: dict[str, Any]) -> TrainConfig:
+    """The TrainConfig a training trial of this sweep runs (raises ConfigError for a bad key)."""
+    from sila_core.learning import TrainConfig
+
+    overrides = tspec.config_overrides(seed, algo_params)
+    if spec.grid is not None:
+        overrides["eval_steps"] = spec.grid.eval_steps  # the same protocol as the retargeting row
+    return TrainConfig.from_preset(algo, tspec.preset, **overrides)
 
 
 def _pruning_callback(ctx: TrialContext, trial_id: str, total_steps: int) -> Any:
@@ -364,16 +374,12 @@ def train_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
     if spec.kind == "pd_tuning":
         return {}
     from orchestrator.backends.optuna import distribution
-    from sila_core.learning import TrainConfig
 
     out: dict[str, dict[str, Any]] = {}
 
-    def build(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any], eval_steps: int | None) -> None:
-        overrides = tspec.config_overrides(0, algo_params)
-        if eval_steps is not None:
-            overrides["eval_steps"] = eval_steps
+    def build(where: str, algo: str, tspec: TrainSpec, algo_params: dict[str, Any]) -> None:
         try:
-            config = TrainConfig.from_preset(algo, tspec.preset, **overrides).to_dict()
+            config = trial_config(spec, algo, tspec, 0, algo_params).to_dict()
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         config.pop("seed")
@@ -387,10 +393,10 @@ def train_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
         for name, rng in hp.space.items():
             dist = distribution(name, rng)
             first[name] = dist.choices[0] if hasattr(dist, "choices") else dist.low  # type: ignore[attr-defined]
-        build("hyperparameter.train", hp.algo, hp.train, first, None)
+        build("hyperparameter.train", hp.algo, hp.train, first)
     else:
         grid = spec.grid
         assert grid is not None
         for algo in grid.algos:
-            build(f"grid.train.{algo}", algo, grid.train_for(algo), {}, grid.eval_steps)
+            build(f"grid.train.{algo}", algo, grid.train_for(algo), {})
     return out
