@@ -419,8 +419,7 @@ class AsyncPPO(PPO):
                 entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
                 loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
                 with th.no_grad():  # SB3's diagnostics, here against the proximal policy
-                    log_ratio = log_prob - data.old_log_prob
-                    approx_kl = th.mean((th.exp(log_ratio) - 1) - log_ratio).item()
+                    approx_kl = th.mean((ratio - 1) - (log_prob - data.old_log_prob)).item()
                     clip_fractions.append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
                 pg_losses.append(policy_loss.item())
                 value_losses.append(value_loss.item())
