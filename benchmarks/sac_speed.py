@@ -45,14 +45,14 @@ def main() -> None:
     ap.add_argument("--gradient-steps", type=int, nargs="*", default=[])
     args = ap.parse_args()
     best: dict[str, float] = {}
-    fast = TrainConfig.from_preset("sac", "fast")
+    env_name = "env alone (fast SAC's env)"
     for _ in range(args.rounds):
-        best["env alone (fast SAC's env)"] = max(best.get("env alone (fast SAC's env)", 0.0), env_rate(fast, 10.0))
+        best[env_name] = max(best.get(env_name, 0.0), env_rate(TrainConfig.from_preset("sac", "fast"), 10.0))
         for name, cfg in variants(args.gradient_steps).items():
             best[name] = max(best.get(name, 0.0), measure(cfg, args.seconds))
             print(f"{name}: {best[name]:.0f} env steps/s", flush=True)
     print()
-    env = best["env alone (fast SAC's env)"]
+    env = best[env_name]
     print("| variant | env steps/s | of the env's rate |\n|---|---|---|")
     for name, sps in best.items():
         print(f"| {name} | {sps:.0f} | {sps / env:.2f} |")
