@@ -18,7 +18,7 @@ from sila_core.learning.presets import PRESET_VALUES
 TINY_TRAIN = {"preset": "fast", "total_steps": 128, "eval_every": 64, "n_envs": 1, "hidden_sizes": [16]}
 
 
-def test_grid_runs_every_cell_plus_retargeting(ray_local, tmp_path: Path):  # noqa: F811
+def test_grid_runs_every_cell_plus_retargeting(ray_local, tmp_path: Path, monkeypatch):  # noqa: F811
     doc = {
         "name": "grid-e2e", "kind": "grid", "seed": 0,
         "execution": {"num_cpus_per_trial": 1, "max_concurrent": 2}, "recordings": "none",
@@ -42,23 +42,14 @@ def test_grid_runs_every_cell_plus_retargeting(ray_local, tmp_path: Path):  # no
     # No sampler: running the same grid again finds every cell done.
     again = run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
     assert again.ran_now == 0 and again.recorded == 6
-
-
-def test_grid_resume_refuses_a_preset_that_changed_its_values(ray_local, tmp_path: Path, monkeypatch):  # noqa: F811
-    doc = {
-        "name": "grid-preset", "kind": "grid", "seed": 0,
-        "execution": {"num_cpus_per_trial": 1, "max_concurrent": 1}, "recordings": "none",
-        "grid": {"letters": ["A"], "motions": "shipped", "seeds": [0], "algos": ["ppo"], "retargeting": False,
-                 "eval_steps": 40, "train": {"ppo": {**TINY_TRAIN, "algo_params": {"n_steps": 64, "batch_size": 32}}}},
-    }
-    run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
-    folder = tmp_path / "grid-preset"
+    # A resume after the preset the spec names has changed its values is refused, nothing written.
+    folder = tmp_path / "grid-e2e"
     recorded = json.loads((folder / TRAIN_CONFIGS_FILE).read_text())
     assert recorded["grid.train.ppo"]["preset"] == "fast" and "seed" not in recorded["grid.train.ppo"]
     before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
-    # The spec is unchanged, but the preset it names now builds another network.
-    monkeypatch.setitem(PRESET_VALUES, ("ppo", "fast"), {"activation": "tanh"})
+    monkeypatch.setitem(PRESET_VALUES, ("ppo", "fast"), {"activation": "tanh"})  # another network
     with pytest.raises(ConfigError, match=r"grid.train.ppo \(preset 'fast'\) now resolves to activation='tanh', "
                                           r"but this sweep's trials ran with activation='relu'"):
         run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
     assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} == before
+
