@@ -4,8 +4,9 @@
 # reward, maximised; successive halving on the evaluations every 50k steps.
 # - ent_coef fixed in 1e-3..3e-2: SB3's "auto" starts at 1.0 and does not learn here within 150k
 #   steps (docs/results.md, "SAC with SB3's defaults");
-# - train_freq x gradient_steps: 1 update per 16 to 128 transitions (8 envs), the range whose speed
-#   (about 500 to 1,500 env steps/s on one core) lets a 2M-step run finish in under an hour.
+# - train_freq x gradient_steps: 1 update per 32 to 128 transitions (8 envs) at batch 128-256, the
+#   range where a 2M-step run takes at most about an hour of one core (1 per 16 at batch 512 ran
+#   170 env steps/s here, over 3 hours a run).
 # Fixed, not searched: 256/256 and 8 envs (the PPO search's), and the phase on a Fourier basis
 # (`paper-tuned` PPO's inputs, docs/presets.md). Trials are short, 300k steps: SAC's curve rises
 # early, and the search picks what learns fastest. Resumable (rerun the command); the same command
@@ -31,10 +32,10 @@ hyperparameter:
   space:
     learning_rate: {low: 1.0e-4, high: 1.0e-3, log: true}
     ent_coef: {low: 1.0e-3, high: 3.0e-2, log: true}
-    batch_size: {choices: [256, 512]}
+    batch_size: {choices: [128, 256]}
     gamma: {choices: [0.9, 0.95]}
     tau: {choices: [0.005, 0.01, 0.02]}
-    train_freq: {choices: [16, 32, 64]}
+    train_freq: {choices: [32, 64]}
     gradient_steps: {choices: [4, 8]}
     log_std_init: {choices: [-3, -2, -1]}
   pruner: {kind: successive_halving, min_resource: 2, reduction_factor: 3}
