@@ -15,7 +15,7 @@ from optuna.distributions import FloatDistribution
 from orchestrator.backends.optuna import OptunaStudy, distribution
 from orchestrator.results import ResultStore
 from orchestrator.spec import SweepSpec
-from orchestrator.trials import RETARGETING, TrialRequest
+from orchestrator.trials import RETARGETING, TrialRequest, trial_config
 from sila_core.errors import ConfigError
 
 
@@ -147,6 +147,8 @@ def build_sources(spec: SweepSpec, store: ResultStore, db_path: Path) -> list[So
         hp = spec.hyperparameter
         assert hp is not None
         dists = {name: distribution(name, rng) for name, rng in hp.space.items()}
-        study = OptunaStudy(db_path, f"{spec.name}/{hp.algo}", "maximize", dists, spec.seed, "hp", hp.pruner)
+        eval_every = trial_config(spec, hp.algo, hp.train, 0, {}).eval_every  # the unit of the reported steps
+        study = OptunaStudy(db_path, f"{spec.name}/{hp.algo}", "maximize", dists, spec.seed, "hp", hp.pruner,
+                            eval_every=eval_every)
         return [OptunaSource(study, "hyperparameter", "maximize", hp.trials, store, {})]
     return [GridSource(spec, store)]

@@ -74,3 +74,24 @@ def test_mailbox_carries_reports_and_decisions(ray_local):  # noqa: F811
         assert ray_backend.outcome(handle).value == [False, True]
     finally:
         mailbox.close()
+
+
+def test_successive_halving_counts_evaluations_not_env_steps(tmp_path: Path):
+    """min_resource is in evaluations; trials report at env steps (here every 64)."""
+    from orchestrator.results import ResultStore
+    from orchestrator.sources import build_sources
+
+    pruner = {"kind": "successive_halving", "min_resource": 2, "reduction_factor": 3}
+    spec = spec_of(tiny_hp("hp-sh", pruner=pruner))
+    (source,) = build_sources(spec, ResultStore(tmp_path / "hp-sh"), tmp_path / "study.db")
+    study = source.study.study  # type: ignore[attr-defined]
+    good = study.ask()
+    for value, step in ((30.0, 64), (35.0, 128)):
+        good.report(value, step)
+        assert not good.should_prune()  # the sweep asks after every report; the pruner records rungs then
+    study.tell(good, 36.0)
+    worse = study.ask()
+    worse.report(10.0, 64)
+    assert not worse.should_prune()  # one evaluation: below the first rung
+    worse.report(12.0, 128)
+    assert worse.should_prune()  # two: judged against the better trial, and out

@@ -109,13 +109,15 @@ def distribution(name: str, rng: ParamRange) -> BaseDistribution:
     return FloatDistribution(rng.low, rng.high, log=rng.log)
 
 
-def make_pruner(spec: PrunerSpec | None) -> optuna.pruners.BasePruner:
+def make_pruner(spec: PrunerSpec | None, eval_every: int = 1) -> optuna.pruners.BasePruner:
+    """Trials report at env steps; `eval_every` turns successive halving's evaluations into them."""
     if spec is None or spec.kind == "none":
         return optuna.pruners.NopPruner()
     if spec.kind == "median":
         return optuna.pruners.MedianPruner(n_startup_trials=spec.n_startup_trials, n_warmup_steps=spec.n_warmup_steps)
+    # Optuna's rungs are min_resource * reduction_factor**k in the reported step's unit.
     return optuna.pruners.SuccessiveHalvingPruner(
-        min_resource=spec.min_resource, reduction_factor=spec.reduction_factor
+        min_resource=spec.min_resource * eval_every, reduction_factor=spec.reduction_factor
     )
 
 
@@ -140,6 +142,7 @@ class OptunaStudy:
         id_prefix: str,
         pruner: PrunerSpec | None = None,
         n_startup_trials: int = TPE_STARTUP_TRIALS,
+        eval_every: int = 1,
     ) -> None:
         self.seed, self.n_startup_trials = seed, n_startup_trials
         try:
@@ -148,7 +151,7 @@ class OptunaStudy:
                 study_name=study_name,
                 direction=direction,
                 sampler=self._sampler(0),
-                pruner=make_pruner(pruner),
+                pruner=make_pruner(pruner, eval_every),
                 load_if_exists=True,
             )
             trials = self.study.get_trials(deepcopy=False)
