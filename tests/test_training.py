@@ -59,6 +59,16 @@ def test_paper_tuned_stays_in_the_paper_formulation() -> None:
     # The paper's observation, then its phase on a Fourier basis (test_policy_features.py).
     assert tuned.train_reward is None and tuned.policy_features == "phase_fourier" and tuned.per_joint_actor is None
     assert tuned.algo_params["learning_rate"] > paper.algo_params["learning_rate"]
+    sac_paper, sac_tuned = TrainConfig.from_preset("sac", "paper"), TrainConfig.from_preset("sac", "paper-tuned")
+    assert sac_tuned.env == sac_paper.env == paper.env and sac_tuned.train_reward is None
+    assert sac_tuned.policy_features == "phase_fourier" and sac_tuned.reward_offset == sac_paper.reward_offset == 0
+    assert sac_tuned.algo_params["ent_coef"] != "auto"  # SB3's default does not learn here (docs/results.md)
+
+
+def test_a_preset_one_algorithm_lacks_is_refused_by_name(monkeypatch) -> None:
+    from sila_core.learning.presets import PRESET_VALUES
+
+    monkeypatch.delitem(PRESET_VALUES, ("sac", "paper-tuned"))
     with pytest.raises(ConfigError, match="not defined for sac, expected one of fast, paper, spell"):
         TrainConfig.from_preset("sac", "paper-tuned")
 
@@ -87,7 +97,7 @@ def test_activation_is_the_nonlinearity_of_every_hidden_layer(motion, algo: str,
 def test_paper_presets_keep_sb3s_nonlinearity() -> None:
     for algo, preset in (("ppo", "paper"), ("ppo", "paper-tuned"), ("ppo", "spell")):
         assert TrainConfig.from_preset(algo, preset).activation == "tanh", preset
-    for preset in ("paper", "fast", "spell"):
+    for preset in ("paper", "paper-tuned", "fast", "spell"):
         assert TrainConfig.from_preset("sac", preset).activation == "relu", preset
 
 
@@ -196,6 +206,15 @@ def test_same_seed_gives_identical_curves(motion) -> None:
         if algo == "ppo":
             c = train(TrainConfig.from_dict({**cfg.to_dict(), "seed": 1}), motion)
             assert [p.reward for p in c.curve[1:]] != [p.reward for p in a.curve[1:]]  # the seed matters
+
+
+def test_sac_paper_tuned_trains_and_its_saved_policy_scores_the_same(motion, tmp_path: Path) -> None:
+    # The preset's networks and inputs with a budget a test affords: two updates of 8 gradient steps.
+    cfg = TrainConfig.from_preset("sac", "paper-tuned", total_steps=768, eval_every=10_000, eval_steps=100,
+                                  algo_params={"learning_starts": 256, "buffer_size": 2_000})
+    result = train(cfg, motion, tmp_path)
+    loaded = load_policy(result.model_path)
+    assert result.steps >= 768 and evaluate(loaded, motion, cfg.eval_steps, cfg.env).total == result.final_reward
 
 
 def test_save_load_evaluate_gives_the_identical_score(motion, tmp_path: Path) -> None:

@@ -58,6 +58,19 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
             "learning_starts": 10_000, "train_freq": 64, "gradient_steps": 8,
         },
     },
+    # The paper's formulation with the SAC search's best trial (sweeps/sac.yaml, authors' tuning
+    # motion); 256/256, 8 envs and the Fourier phase are that search's fixed values, as for PPO.
+    ("sac", "paper-tuned"): {
+        **_PAPER_COMMON,
+        "hidden_sizes": (256, 256),
+        "n_envs": 8,
+        "policy_features": "phase_fourier",
+        "algo_params": {
+            "learning_rate": 7.3e-4, "gamma": 0.9, "batch_size": 256, "buffer_size": 1_000_000,
+            "learning_starts": 10_000, "train_freq": 32, "gradient_steps": 8,  # 1 update per 32 transitions
+            "ent_coef": 6.4e-3, "tau": 0.02, "log_std_init": -3.0,
+        },
+    },
     ("sac", "fast"): {
         "hidden_sizes": (128, 128),  # the critics
         "per_joint_actor": (64, 64),
