@@ -25,6 +25,16 @@ _PAPER_COMMON: dict[str, Any] = {
     "async_rollouts": False,  # SB3's PPO as the paper ran it
 }
 
+# Both `paper-tuned` presets (docs/presets.md): 256/256 and 8 envs, which both searches held fixed,
+# and the observation with its phase also on a Fourier basis, which the SAC search held fixed: from
+# the scalar phase alone the PPO policy learned a feedback law of the state that ignores the phase.
+_PAPER_TUNED_COMMON: dict[str, Any] = {
+    **_PAPER_COMMON,
+    "hidden_sizes": (256, 256),
+    "n_envs": 8,
+    "policy_features": "phase_fourier",
+}
+
 PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
     ("ppo", "fast"): {},  # the TrainConfig defaults
     ("ppo", "paper"): {
@@ -34,15 +44,10 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         "algo_params": {"learning_rate": 3e-6, "gamma": 0.95, "n_steps": 4096, "batch_size": 256, "n_epochs": 3},
     },
     # The paper's formulation with the values the PPO search found (sweeps/ppo.yaml, best trial on the
-    # authors' tuning motion); 256/256 and 8 envs are that search's fixed values (docs/presets.md).
+    # authors' tuning motion).
     ("ppo", "paper-tuned"): {
-        **_PAPER_COMMON,
-        "hidden_sizes": (256, 256),
+        **_PAPER_TUNED_COMMON,
         "activation": "tanh",
-        "n_envs": 8,
-        # The observation with its phase also on a Fourier basis: from the scalar phase alone the
-        # policy learns a feedback law of the state that ignores the phase (docs/presets.md).
-        "policy_features": "phase_fourier",
         # The rate falls linearly to a tenth over the 2M steps of Table II: at a constant 3e-4, 2 of
         # 18 runs collapsed near the end (docs/presets.md).
         "algo_params": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 512, "n_epochs": 5, "gamma": 0.95,
@@ -58,13 +63,9 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
             "learning_starts": 10_000, "train_freq": 64, "gradient_steps": 8,
         },
     },
-    # The paper's formulation with the SAC search's best trial (sweeps/sac.yaml, authors' tuning
-    # motion); 256/256, 8 envs and the Fourier phase are that search's fixed values, as for PPO.
+    # The paper's formulation with the SAC search's best trial (sweeps/sac.yaml, authors' tuning motion).
     ("sac", "paper-tuned"): {
-        **_PAPER_COMMON,
-        "hidden_sizes": (256, 256),
-        "n_envs": 8,
-        "policy_features": "phase_fourier",
+        **_PAPER_TUNED_COMMON,
         "algo_params": {
             "learning_rate": 7.3e-4, "gamma": 0.9, "batch_size": 256, "buffer_size": 1_000_000,
             "learning_starts": 10_000, "train_freq": 32, "gradient_steps": 8,  # 1 update per 32 transitions
