@@ -52,4 +52,3 @@ def test_grid_runs_every_cell_plus_retargeting(ray_local, tmp_path: Path, monkey
                                           r"but this sweep's trials ran with activation='relu'"):
         run_sweep(spec_of(doc), SweepOptions(out_root=tmp_path, quiet=True))
     assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} == before
-
