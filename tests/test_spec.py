@@ -121,3 +121,6 @@ def test_letters_tuned_trains_what_the_decay_grid_ran():
     budget = {"total_steps", "eval_every"}
     assert {k: v for k, v in shipped["grid.train.sac"].items() if k not in budget} == \
         {k: v for k, v in sac["grid.train.sac"].items() if k not in budget}
+    # D and F then ran at the full budget.
+    full = train_configs(load_spec(REPO_ROOT / "docs" / "experiments" / "2026-12-18-sac-tuned-DF-2M.yaml"))
+    assert shipped["grid.train.sac"] == full["grid.train.sac"]
