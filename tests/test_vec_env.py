@@ -9,11 +9,11 @@ import pytest
 import torch
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from sila_core.learning import TrainConfig
 from sila_core.learning.algorithms import EnvFactory, build_model, make_vec_env
-from sila_core.learning.normalize import pooled_vec_normalize_class
+from sila_core.learning.normalize import pooled_joint_variance
 from sila_core.learning.vec_env import InProcessVecEnv, SharedMemoryVecEnv
 from sila_core.motion import random_motion
 
@@ -32,10 +32,20 @@ def factories(step_info: bool) -> list[EnvFactory]:
             for _ in range(c.n_envs)]
 
 
+class PooledVecNormalize(VecNormalize):
+    """SB3's VecNormalize, its running statistics and all, dividing each tracking channel by its
+    pooled scale as TrainConfig.pool_joint_scales asks."""
+
+    def _normalize_obs(self, obs: np.ndarray, obs_rms) -> np.ndarray:  # noqa: ANN001
+        scale = np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon)
+        return np.clip((obs - obs_rms.mean) / scale, -self.clip_obs, self.clip_obs)
+
+
 def plain_vec_env() -> DummyVecEnv:
-    """What the training envs were before: SB3's DummyVecEnv over envs with the per-step info."""
-    return pooled_vec_normalize_class()(DummyVecEnv(factories(step_info=True)), norm_obs=True, norm_reward=False,
-                                        gamma=float(CONFIG.algo_params["gamma"]))
+    """What the training envs were before: SB3's DummyVecEnv over envs with the per-step info,
+    normalised by SB3's VecNormalize."""
+    return PooledVecNormalize(DummyVecEnv(factories(step_info=True)), norm_obs=True, norm_reward=False,
+                              gamma=float(CONFIG.algo_params["gamma"]))
 
 
 def rollout(venv, steps: int = 100) -> list:  # noqa: ANN001
@@ -50,13 +60,17 @@ def rollout(venv, steps: int = 100) -> list:  # noqa: ANN001
             if "episode" in i:
                 i["episode"] = (i["episode"]["r"], i["episode"]["l"])
         out.append((obs, rew, done, kept))
+    rms = venv.obs_rms
+    out.append((rms.mean.copy(), rms.var.copy(), rms.count))  # the running statistics, last
     venv.close()
     return out
 
 
 def assert_same(a: list, b: list) -> None:
     np.testing.assert_array_equal(a[0], b[0])
-    for (oa, ra, da, ia), (ob, rb, db, ib) in zip(a[1:], b[1:], strict=True):
+    for x, y in zip(a[-1], b[-1], strict=True):
+        np.testing.assert_array_equal(x, y)
+    for (oa, ra, da, ia), (ob, rb, db, ib) in zip(a[1:-1], b[1:-1], strict=True):
         np.testing.assert_array_equal(oa, ob)
         np.testing.assert_array_equal(ra, rb)
         np.testing.assert_array_equal(da, db)
@@ -70,7 +84,7 @@ def assert_same(a: list, b: list) -> None:
 def test_vec_env_steps_equal_dummy_vec_env(workers: int) -> None:
     expected = rollout(plain_vec_env())
     got = rollout(make_vec_env(CONFIG, MOTION, workers))
-    assert any(d.any() for _, _, d, _ in got[1:]), "the rollout crosses episode ends"
+    assert any(d.any() for _, _, d, _ in got[1:-1]), "the rollout crosses episode ends"
     assert_same(expected, got)
 
 

@@ -12,7 +12,7 @@ from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.learning.config import ACTIVATIONS, TrainConfig
 from sila_core.learning.features import FeatureWrapper
 from sila_core.learning.motion_mix import MotionMix, MotionResampler
-from sila_core.learning.normalize import pooled_vec_normalize_class
+from sila_core.learning.normalize import vec_normalize_class
 from sila_core.learning.train_reward import WindowedVelocityReward
 from sila_core.motion import ReferenceMotion
 
@@ -99,8 +99,6 @@ def make_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | No
 def local_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | None = None) -> Any:
     """make_vec_env's envs, in this process or its env workers, whatever config.async_rollouts says."""
     workers = config.env_workers if workers is None else workers
-    from stable_baselines3.common.vec_env import VecNormalize
-
     from sila_core.learning.vec_env import InProcessVecEnv, SharedMemoryVecEnv
 
     env_config = config.env if config.train_reward is None else replace(config.env, reward=config.train_reward)
@@ -115,8 +113,8 @@ def local_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | N
     venv = SharedMemoryVecEnv(fns, workers) if workers else InProcessVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
-        klass = pooled_vec_normalize_class() if config.pool_joint_scales else VecNormalize
-        venv = klass(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
+        venv = vec_normalize_class(config.pool_joint_scales)(venv, norm_obs=True, norm_reward=False,
+                                                             gamma=float(config.algo_params.get("gamma", 0.99)))
     return venv
 
 

@@ -50,13 +50,51 @@ def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
     return pooled
 
 
+def batch_moments(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """np.mean(arr, axis=0) and np.var(arr, axis=0) to the last bit (the same reductions in the same
+    order as numpy's own), for a floating array of two or more dimensions, without the dozen
+    Python-level steps of np.var (~25 us of a training vec step)."""
+    count = np.intp(arr.shape[0])
+    mean = np.add.reduce(arr, axis=0)
+    np.true_divide(mean, count, out=mean, casting="unsafe")
+    dev = np.subtract(arr, mean)
+    np.square(dev, out=dev)
+    var = np.add.reduce(dev, axis=0)
+    np.true_divide(var, count, out=var, casting="unsafe")
+    return mean, var
+
+
 @functools.cache
-def pooled_vec_normalize_class() -> Any:
+def vec_normalize_class(pool_joint_scales: bool) -> Any:
+    """SB3's VecNormalize with the same numbers at less cost per step, for the training envs; with
+    pool_joint_scales, each tracking channel is divided by one pooled scale
+    (TrainConfig.pool_joint_scales)."""
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
     from stable_baselines3.common.vec_env import VecNormalize
 
-    class PooledVecNormalize(VecNormalize):
-        """VecNormalize whose running statistics are per input, as SB3's, but which divides each
-        tracking channel by one pooled scale (TrainConfig.pool_joint_scales)."""
+    class BatchRunningMeanStd(RunningMeanStd):
+        def update(self, arr: np.ndarray) -> None:
+            if arr.ndim < 2 or arr.dtype.kind != "f":
+                super().update(arr)
+            else:
+                self.update_from_moments(*batch_moments(arr), arr.shape[0])
+
+    class TrainingVecNormalize(VecNormalize):
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            if self.norm_obs and not isinstance(self.obs_rms, dict):
+                self.obs_rms = BatchRunningMeanStd(shape=self.obs_rms.mean.shape)
+
+        def _update_reward(self, reward: np.ndarray) -> None:
+            # SB3 keeps the return statistics up to date even when nothing reads them.
+            if self.norm_reward:
+                super()._update_reward(reward)
+
+    if not pool_joint_scales:
+        return TrainingVecNormalize
+
+    class PooledVecNormalize(TrainingVecNormalize):
+        """Running statistics per input, as SB3's, but each tracking channel divided by one scale."""
 
         pool_joint_scales = True
 
