@@ -78,3 +78,23 @@ def test_the_window_round_trips_and_bad_values_are_refused() -> None:
         TrainConfig.from_preset("ppo", "fast", train_velocity_window=0)
     with pytest.raises(ConfigError, match="velocity window"):
         WindowedVelocityReward(ImitationEnv(random_motion(0)), 0)
+
+
+def test_the_windowed_term_is_numpys_formula_to_the_last_bit() -> None:
+    window = 8
+    env = WindowedVelocityReward(ImitationEnv(random_motion(3), EnvConfig(episode_steps=60)), window)
+    base, rng = env.unwrapped, np.random.default_rng(1)
+    k, dt = float(base.config.reward.k_velocity), base.dt
+    try:
+        for episode in range(2):
+            env.reset(seed=episode)
+            history = [(base.work_view("q").copy(), base.work_view("ref_pose").copy())]
+            for _ in range(60):
+                _, _, _, _, info = env.step(rng.uniform(-1, 1, 15).astype(np.float32))
+                history.append((base.work_view("q").copy(), base.work_view("ref_pose").copy()))
+                (q_new, ref_new), (q_old, ref_old) = history[-1], history[-min(len(history), window + 1)]
+                span = (min(len(history), window + 1) - 1) * dt
+                d = (ref_new - ref_old) / span - (q_new - q_old) / span
+                assert info["reward_velocity_window"] == float(np.exp(-k * float(np.sum(d * d))))
+    finally:
+        env.close()

@@ -15,6 +15,7 @@ nearly the same velocities either way, so the target is unchanged where it matte
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -25,16 +26,20 @@ from sila_core.env import ImitationEnv
 from sila_core.env.reward import TERMS
 from sila_core.errors import ConfigError
 from sila_core.model.hand import NUM_JOINTS
+from sila_core.util.exact_sum import pairwise_sum
 
 
 @njit(cache=True, fastmath=False)
-def _squared_velocity_differences(ring, newest, oldest, span, out):  # noqa: ANN001, ANN202
-    """out = ((ref_new - ref_old) / span - (q_new - q_old) / span) ** 2, elementwise as numpy does."""
-    for j in range(out.shape[0]):
+def _windowed_velocity_value(ring, newest, oldest, span, k_velocity, d2):  # noqa: ANN001, ANN202
+    """exp(-k * sum(d2)) with d2 = ((ref_new - ref_old) / span - (q_new - q_old) / span) ** 2, as
+    numpy computes it elementwise and np.sum adds it; in one call, because separate numpy calls
+    right after a physics step cost ~15 us a step here (cold caches)."""
+    for j in range(d2.shape[0]):
         sim_v = (ring[0, newest, j] - ring[0, oldest, j]) / span
         ref_v = (ring[1, newest, j] - ring[1, oldest, j]) / span
         d = ref_v - sim_v
-        out[j] = d * d
+        d2[j] = d * d
+    return math.exp(-k_velocity * pairwise_sum(d2, 0, d2.shape[0]))
 
 
 class WindowedVelocityReward(gym.Wrapper):
@@ -78,9 +83,7 @@ class WindowedVelocityReward(gym.Wrapper):
         # Until `window` steps have passed since the reset, the window is what there is.
         span = (self._count - 1) * self._dt
         oldest = (self._newest - self._count + 1) % (self.window + 1)
-        _squared_velocity_differences(self._ring, self._newest, oldest, span, self._d2)
-        error = float(np.sum(self._d2))
-        value = float(np.exp(-self._k_velocity * error))
+        value = _windowed_velocity_value(self._ring, self._newest, oldest, span, self._k_velocity, self._d2)
         if info:  # the env's per-step info, when it gives one
             info["reward_velocity_window"] = value
         reward = float(reward) + self._w_velocity * (value - self._base.term_value("velocity"))
