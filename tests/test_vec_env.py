@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -13,7 +14,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from sila_core.learning import TrainConfig
 from sila_core.learning.algorithms import EnvFactory, build_model, make_vec_env
-from sila_core.learning.normalize import pooled_joint_variance
+from sila_core.learning.normalize import pooled_joint_variance, vec_normalize_class
 from sila_core.learning.vec_env import InProcessVecEnv, SharedMemoryVecEnv
 from sila_core.motion import random_motion
 
@@ -39,6 +40,52 @@ class PooledVecNormalize(VecNormalize):
     def _normalize_obs(self, obs: np.ndarray, obs_rms) -> np.ndarray:  # noqa: ANN001
         scale = np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon)
         return np.clip((obs - obs_rms.mean) / scale, -self.clip_obs, self.clip_obs)
+
+
+class NoiseEnv(gym.Env):
+    """Observations of many magnitudes (1e-3 to 1e3 per input) around offsets, 7-step episodes."""
+
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (61,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def __init__(self, seed: int) -> None:
+        self.rng, self.t = np.random.default_rng(seed), 0
+        layout = np.random.default_rng(99)
+        self.scales, self.offsets = 10.0 ** layout.uniform(-3, 3, 61), layout.normal(size=61) * 100.0
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        self.t += 1
+        return self._obs(), 0.0, False, self.t >= 7, {}
+
+    def _obs(self) -> np.ndarray:
+        return (self.rng.normal(size=61) * self.scales + self.offsets).astype(np.float32)
+
+
+@pytest.mark.parametrize("pooled", [False, True])
+@pytest.mark.parametrize("n_envs", [1, 3, 5, 8])
+def test_training_normalizer_is_sb3s_vec_normalize_to_the_last_bit(n_envs: int, pooled: bool) -> None:
+    def envs() -> DummyVecEnv:
+        return DummyVecEnv([lambda i=i: NoiseEnv(i) for i in range(n_envs)])
+
+    reference = (PooledVecNormalize if pooled else VecNormalize)(envs(), norm_obs=True, norm_reward=False)
+    fused = vec_normalize_class(pooled)(envs(), norm_obs=True, norm_reward=False)
+    np.testing.assert_array_equal(fused.reset(), reference.reset())
+    action, ended = np.zeros((n_envs, 1), dtype=np.float32), 0
+    for _ in range(60):
+        (o1, _, d1, i1), (o2, _, d2, i2) = fused.step(action), reference.step(action)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(d1, d2)
+        ended += int(d2.sum())
+        for a, b in zip(i1, i2, strict=True):
+            if "terminal_observation" in b:
+                np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])
+        for name in ("mean", "var", "count"):
+            np.testing.assert_array_equal(getattr(fused.obs_rms, name), getattr(reference.obs_rms, name))
+    assert ended >= n_envs, "the rollout crosses episode ends"
 
 
 def plain_vec_env() -> DummyVecEnv:

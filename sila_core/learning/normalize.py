@@ -4,13 +4,16 @@ the frozen transform a saved policy applies."""
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from sila_core.learning.features import TRACKING_JOINT_CHANNELS
+from sila_core.util.exact_sum import pairwise_sum
 
 
 @dataclass(frozen=True)
@@ -50,18 +53,52 @@ def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
     return pooled
 
 
-def batch_moments(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """np.mean(arr, axis=0) and np.var(arr, axis=0) to the last bit (the same reductions in the same
-    order as numpy's own), for a floating array of two or more dimensions, without the dozen
-    Python-level steps of np.var (~25 us of a training vec step)."""
-    count = np.intp(arr.shape[0])
-    mean = np.add.reduce(arr, axis=0)
-    np.true_divide(mean, count, out=mean, casting="unsafe")
-    dev = np.subtract(arr, mean)
-    np.square(dev, out=dev)
-    var = np.add.reduce(dev, axis=0)
-    np.true_divide(var, count, out=var, casting="unsafe")
-    return mean, var
+# The training normaliser's per-step work, SB3's RunningMeanStd.update then VecNormalize's
+# normalisation, fused into one numba call: as a dozen numpy calls right after the physics steps
+# (cold caches) it took ~100 us of each 8-env step here. Every operation is numpy's, in numpy's
+# order and dtypes (float32 batch moments, as np.mean/np.var of float32 observations give), so the
+# numbers are SB3's to the last bit (tests/test_vec_env.py).
+@njit(cache=True, fastmath=False)
+def _update_and_normalize(obs, mean, var, count, pooled_starts, pooled_size, epsilon, clip, out):  # noqa: ANN001, ANN201, PLR0913
+    """Updates mean and var in place from the batch obs (n, d) float32; writes the normalised
+    observations into out (float32) and returns the new count."""
+    n, d = obs.shape
+    bc = float(n)
+    tot = count + bc
+    for j in range(d):
+        s = obs[0, j]
+        for i in range(1, n):
+            s += obs[i, j]
+        bm = np.float32(np.float64(s) / bc)
+        s2 = np.float32(0.0)
+        for i in range(n):
+            dev = obs[i, j] - bm
+            s2 += dev * dev
+        bv = np.float32(np.float64(s2) / bc)
+        delta = np.float64(bm) - mean[j]
+        m_b = bv * np.float32(n)
+        m_2 = var[j] * count + np.float64(m_b) + delta * delta * count * bc / tot
+        mean[j] = mean[j] + delta * bc / tot
+        var[j] = m_2 / tot
+    scale = np.empty(d)
+    for j in range(d):
+        scale[j] = var[j]
+    for c in range(pooled_starts.shape[0]):
+        start = pooled_starts[c]
+        pooled = pairwise_sum(var, start, pooled_size) / pooled_size
+        for j in range(start, start + pooled_size):
+            scale[j] = pooled
+    for j in range(d):
+        scale[j] = math.sqrt(scale[j] + epsilon)
+    for i in range(n):
+        for j in range(d):
+            z = (np.float64(obs[i, j]) - mean[j]) / scale[j]
+            if z < -clip:
+                z = -clip
+            elif z > clip:
+                z = clip
+            out[i, j] = np.float32(z)
+    return bc + count
 
 
 @functools.cache
@@ -69,40 +106,47 @@ def vec_normalize_class(pool_joint_scales: bool) -> Any:
     """SB3's VecNormalize with the same numbers at less cost per step, for the training envs; with
     pool_joint_scales, each tracking channel is divided by one pooled scale
     (TrainConfig.pool_joint_scales)."""
-    from stable_baselines3.common.running_mean_std import RunningMeanStd
     from stable_baselines3.common.vec_env import VecNormalize
 
-    class BatchRunningMeanStd(RunningMeanStd):
-        def update(self, arr: np.ndarray) -> None:
-            if arr.ndim < 2 or arr.dtype.kind != "f":
-                super().update(arr)
-            else:
-                self.update_from_moments(*batch_moments(arr), arr.shape[0])
+    channels = TRACKING_JOINT_CHANNELS if pool_joint_scales else ()
+    pooled_starts = np.array([c.start for c in channels], dtype=np.int64)
+    pooled_size = channels[0].stop - channels[0].start if channels else 0
 
     class TrainingVecNormalize(VecNormalize):
-        def __init__(self, *args: Any, **kwargs: Any) -> None:
-            super().__init__(*args, **kwargs)
-            if self.norm_obs and not isinstance(self.obs_rms, dict):
-                self.obs_rms = BatchRunningMeanStd(shape=self.obs_rms.mean.shape)
-
-        def _update_reward(self, reward: np.ndarray) -> None:
+        def step_wait(self) -> Any:
+            # SB3's VecNormalize.step_wait, the observation update and normalisation fused.
+            obs, rewards, dones, infos = self.venv.step_wait()
+            self.old_obs, self.old_reward = obs, rewards
+            rms = self.obs_rms
+            if self.training and self.norm_obs and isinstance(obs, np.ndarray) and obs.ndim == 2 \
+                    and obs.dtype == np.float32 and not isinstance(rms, dict):
+                out = np.empty_like(obs)
+                mean, var = np.array(rms.mean, dtype=np.float64), np.array(rms.var, dtype=np.float64)
+                count = _update_and_normalize(obs, mean, var, float(rms.count), pooled_starts, pooled_size,
+                                              float(self.epsilon), float(self.clip_obs), out)
+                rms.mean, rms.var, rms.count = mean, var, count
+                obs = out
+            else:
+                if self.training and self.norm_obs:
+                    rms.update(obs)
+                obs = self.normalize_obs(obs)
             # SB3 keeps the return statistics up to date even when nothing reads them.
-            if self.norm_reward:
-                super()._update_reward(reward)
-
-    if not pool_joint_scales:
-        return TrainingVecNormalize
-
-    class PooledVecNormalize(TrainingVecNormalize):
-        """Running statistics per input, as SB3's, but each tracking channel divided by one scale."""
-
-        pool_joint_scales = True
+            if self.training and self.norm_reward:
+                self._update_reward(rewards)
+            rewards = self.normalize_reward(rewards)
+            for idx in np.flatnonzero(dones):
+                if "terminal_observation" in infos[idx]:
+                    infos[idx]["terminal_observation"] = self.normalize_obs(infos[idx]["terminal_observation"])
+            self.returns[dones] = 0
+            return obs, rewards, dones, infos
 
         def _normalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
-            scale = np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon)
-            return np.clip((obs - obs_rms.mean) / scale, -self.clip_obs, self.clip_obs)
+            var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var
+            return np.clip((obs - obs_rms.mean) / np.sqrt(var + self.epsilon), -self.clip_obs, self.clip_obs)
 
         def _unnormalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
-            return obs * np.sqrt(pooled_joint_variance(obs_rms.var) + self.epsilon) + obs_rms.mean
+            var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var
+            return obs * np.sqrt(var + self.epsilon) + obs_rms.mean
 
-    return PooledVecNormalize
+    TrainingVecNormalize.pool_joint_scales = pool_joint_scales
+    return TrainingVecNormalize
