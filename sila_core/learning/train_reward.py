@@ -29,11 +29,25 @@ from sila_core.model.hand import NUM_JOINTS
 from sila_core.util.exact_sum import pairwise_sum
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _record_into(ring, slot, angles, ref):  # noqa: ANN001, ANN202
+    for j in range(angles.shape[0]):
+        ring[0, slot, j] = angles[j]
+        ring[1, slot, j] = ref[j]
+
+
 @njit(cache=True, fastmath=False)
-def _windowed_velocity_value(ring, newest, oldest, span, k_velocity, d2):  # noqa: ANN001, ANN202
-    """exp(-k * sum(d2)) with d2 = ((ref_new - ref_old) / span - (q_new - q_old) / span) ** 2, as
-    numpy computes it elementwise and np.sum adds it; in one call, because separate numpy calls
-    right after a physics step cost ~15 us a step here (cold caches)."""
+def _record(ring, slot, angles, ref):  # noqa: ANN001, ANN202
+    _record_into(ring, slot, angles, ref)
+
+
+@njit(cache=True, fastmath=False)
+def _windowed_velocity_value(ring, angles, ref, newest, oldest, span, k_velocity, d2):  # noqa: ANN001, ANN202, PLR0913
+    """Records the newest angles and reference in the ring, then returns exp(-k * sum(d2)) with
+    d2 = ((ref_new - ref_old) / span - (q_new - q_old) / span) ** 2, as numpy computes it
+    elementwise and np.sum adds it; in one call, because separate numpy calls right after a physics
+    step cost ~15 us a step here (cold caches)."""
+    _record_into(ring, newest, angles, ref)
     for j in range(d2.shape[0]):
         sim_v = (ring[0, newest, j] - ring[0, oldest, j]) / span
         ref_v = (ring[1, newest, j] - ring[1, oldest, j]) / span
@@ -65,25 +79,25 @@ class WindowedVelocityReward(gym.Wrapper):
         self._angles, self._ref = base.work_view("q"), base.work_view("ref_pose")
         self._d2 = np.empty(NUM_JOINTS)
 
-    def _record(self) -> None:
+    def _advance(self) -> None:
         self._newest = (self._newest + 1) % (self.window + 1)
-        self._ring[0, self._newest] = self._angles
-        self._ring[1, self._newest] = self._ref
         self._count = min(self._count + 1, self.window + 1)
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict]:
         obs, info = self.env.reset(**kwargs)
         self._newest, self._count = -1, 0
-        self._record()
+        self._advance()
+        _record(self._ring, self._newest, self._angles, self._ref)
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        self._record()
+        self._advance()
         # Until `window` steps have passed since the reset, the window is what there is.
         span = (self._count - 1) * self._dt
         oldest = (self._newest - self._count + 1) % (self.window + 1)
-        value = _windowed_velocity_value(self._ring, self._newest, oldest, span, self._k_velocity, self._d2)
+        value = _windowed_velocity_value(self._ring, self._angles, self._ref, self._newest, oldest, span, self._k_velocity,
+                                         self._d2)
         if info:  # the env's per-step info, when it gives one
             info["reward_velocity_window"] = value
         reward = float(reward) + self._w_velocity * (value - self._base.term_value("velocity"))
