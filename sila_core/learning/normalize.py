@@ -55,7 +55,7 @@ def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
 
 # The training normaliser's per-step work, SB3's RunningMeanStd.update then VecNormalize's
 # normalisation, fused into one numba call: as a dozen numpy calls right after the physics steps
-# (cold caches) it took ~100 us of each 8-env step here. Every operation is numpy's, in numpy's
+# (cold caches) it took over 100 us of each 8-env step here. Every operation is numpy's, in numpy's
 # order and dtypes (float32 batch moments, as np.mean/np.var of float32 observations give), so the
 # numbers are SB3's to the last bit (tests/test_vec_env.py).
 @njit(cache=True, fastmath=False)
