@@ -29,25 +29,15 @@ from sila_core.model.hand import NUM_JOINTS
 from sila_core.util.exact_sum import pairwise_sum
 
 
-@njit(cache=True, fastmath=False, inline="always")
-def _record_into(ring, slot, angles, ref):  # noqa: ANN001, ANN202
-    for j in range(angles.shape[0]):
-        ring[0, slot, j] = angles[j]
-        ring[1, slot, j] = ref[j]
-
-
-@njit(cache=True, fastmath=False)
-def _record(ring, slot, angles, ref):  # noqa: ANN001, ANN202
-    _record_into(ring, slot, angles, ref)
-
-
 @njit(cache=True, fastmath=False)
 def _windowed_velocity_value(ring, angles, ref, newest, oldest, span, k_velocity, d2):  # noqa: ANN001, ANN202, PLR0913
     """Records the newest angles and reference in the ring, then returns exp(-k * sum(d2)) with
     d2 = ((ref_new - ref_old) / span - (q_new - q_old) / span) ** 2, as numpy computes it
     elementwise and np.sum adds it; in one call, because separate numpy calls right after a physics
     step cost ~15 us a step here (cold caches)."""
-    _record_into(ring, newest, angles, ref)
+    for j in range(d2.shape[0]):
+        ring[0, newest, j] = angles[j]
+        ring[1, newest, j] = ref[j]
     for j in range(d2.shape[0]):
         sim_v = (ring[0, newest, j] - ring[0, oldest, j]) / span
         ref_v = (ring[1, newest, j] - ring[1, oldest, j]) / span
@@ -85,9 +75,8 @@ class WindowedVelocityReward(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict]:
         obs, info = self.env.reset(**kwargs)
-        self._newest, self._count = -1, 0
-        self._advance()
-        _record(self._ring, self._newest, self._angles, self._ref)
+        self._newest, self._count = 0, 1
+        self._ring[0, 0], self._ring[1, 0] = self._angles, self._ref
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
