@@ -5,12 +5,16 @@ Prints steps/s of:
   control   bare + setting the 15 PD targets + reading the joint states (what any controller does)
   env       ImitationEnv.step (PD targets, physics, state, reference, reward, observation, info)
   train     the same with step_info=False, as the training envs run it (no info dict)
-for the hand with self-collision on (the default) and off, and the ratios to bare, with each loop's per-step overhead in microseconds beside the bare step
-time. The physics cost depends on the trajectory (joint limits add constraint rows), so the
-env loops also time their own stepSimulation calls: "in-loop" overhead = step time - physics
-time of the same steps, which holds on any host. Rounds alternate between the loops and the
-best round of each counts, so a noisy neighbour on the machine affects all of them alike. Last,
-the cost of self-collision: each loop's steps/s with it on over the same with it off.
+  *-py      the same loop with pybullet's Python functions doing the control step's calls
+            instead of HandSim's compiled C calls (sila_core.pybullet_capi)
+for the hand with self-collision on (the default) and off, and the ratios to bare, with each
+loop's per-step overhead in microseconds beside the bare step time. The physics cost depends on
+the trajectory (joint limits add constraint rows), so the -py env loops also time their own
+stepSimulation calls: "in-loop" overhead = step time - physics time of the same steps, which
+holds on any host. The compiled loops step the same trajectory to the last bit, so their in-loop
+overhead is taken against the physics time of their -py twin. Rounds alternate between the loops
+and the best round of each counts, so a noisy neighbour on the machine affects all of them
+alike. Last, the cost of self-collision: each loop's steps/s with it on over the same with it off.
 
     python benchmarks/env_throughput.py [--steps 3000] [--rounds 5] [--substeps 1 8] [--self-collision on off]
 """
@@ -26,6 +30,7 @@ import pybullet as p
 import sila_core.sim
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.motion import random_motion
+from sila_core.pybullet_capi import unavailable_reason
 from sila_core.sim import SimConfig
 
 
@@ -94,33 +99,39 @@ def main() -> None:
     args = ap.parse_args()
     motion = random_motion(0)
     rates: dict[tuple[int, str], dict[str, float]] = {}
+    if (reason := unavailable_reason()) is not None:
+        print(f"note: the compiled C calls are not available ({reason}); every loop uses pybullet's Python calls")
     print(f"{'contact':>7} {'substeps':>8} {'Hz':>5} {'loop':>8} {'steps/s':>8} {'/bare':>6} {'us/step':>8} {'overhead us':>12} "
           f"{'in-loop physics us':>19} {'in-loop overhead us':>20}")
     for substeps, contact in ((s, c) for s in args.substeps for c in args.self_collision):
         config = EnvConfig(sim=SimConfig(substeps=substeps, self_collision=contact == "on"))
-        env, train_env = ImitationEnv(motion, config), ImitationEnv(motion, config, step_info=False)
+        envs = {"env": ImitationEnv(motion, config), "train": ImitationEnv(motion, config, step_info=False),
+                "env-py": ImitationEnv(motion, config), "train-py": ImitationEnv(motion, config, step_info=False)}
+        envs["env-py"].sim.use_python_calls()
+        envs["train-py"].sim.use_python_calls()
+        env, py_env = envs["env"], envs["env-py"]
         timed = TimedPyBullet()
-        best = {"bare": 0.0, "control": 0.0, "env": 0.0, "train": 0.0}
-        in_loop = {"env": (np.inf, 0.0), "train": (np.inf, 0.0)}  # (overhead us, physics us) of the best
+        best = {"bare": 0.0, "control": 0.0, "control-py": 0.0, "env": 0.0, "env-py": 0.0, "train": 0.0, "train-py": 0.0}
+        physics_us = {"env": np.inf, "train": np.inf}  # the best round's physics time of each -py loop
         for _ in range(args.rounds):
             env.reset(seed=0)
             best["bare"] = max(best["bare"], bare_loop(env, args.steps))
             env.reset(seed=0)
             best["control"] = max(best["control"], control_loop(env, args.steps))
-            for name, e in (("env", env), ("train", train_env)):
-                best[name] = max(best[name], env_loop(e, args.steps))
-                rate = env_loop(e, args.steps, timed)
-                physics = timed.seconds / args.steps * 1e6
-                overhead = 1e6 / rate - physics
-                if overhead < in_loop[name][0]:
-                    in_loop[name] = (overhead, physics)
-        env.close()
-        train_env.close()
+            py_env.reset(seed=0)
+            best["control-py"] = max(best["control-py"], control_loop(py_env, args.steps))
+            for name in ("env", "train"):
+                for n in (name, name + "-py"):
+                    best[n] = max(best[n], env_loop(envs[n], args.steps))
+                env_loop(envs[name + "-py"], args.steps, timed)
+                physics_us[name] = min(physics_us[name], timed.seconds / args.steps * 1e6)
+        for e in envs.values():
+            e.close()
         hz = 1.0 / SimConfig(substeps=substeps).control_dt
         bare_us = 1e6 / best["bare"]
         for name, rate in best.items():
-            o, ph = in_loop.get(name, (None, None))
-            tail = f"{ph:>19.1f} {o:>20.1f}" if o is not None else f"{'':>19} {'':>20}"
+            ph = physics_us.get(name.removesuffix("-py"))
+            tail = f"{ph:>19.1f} {1e6 / rate - ph:>20.1f}" if ph is not None else f"{'':>19} {'':>20}"
             print(f"{contact:>7} {substeps:>8} {hz:>5.0f} {name:>8} {rate:>8.0f} {rate / best['bare']:>6.2f} {1e6 / rate:>8.1f} "
                   f"{1e6 / rate - bare_us:>12.1f} {tail}")
         rates[substeps, contact] = best

@@ -27,6 +27,7 @@ from sila_core.model.hand import (
     URDF_PATH,
     never_touching_pairs,
 )
+from sila_core.pybullet_capi import CControl
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
 
@@ -112,10 +113,23 @@ class HandSim:
         self._forces = [self.config.max_force] * NUM_JOINTS
         self._zeros = [0.0] * NUM_JOINTS
         self._substeps, self._control_dt = self.config.substeps, self.config.control_dt  # read every step
+        # The same calls made from compiled code (sila_core.pybullet_capi); None: pybullet's Python calls.
+        self._c = CControl.bind(c, self.body, self.joint_indices, self.config.kp, self.config.kd,
+                                self.config.max_force, self.config.substeps)
         self.time = 0.0
+
+    @property
+    def uses_c_calls(self) -> bool:
+        """Whether the control step's PyBullet calls are made from compiled code."""
+        return self._c is not None
+
+    def use_python_calls(self) -> None:
+        """Make pybullet's Python functions do the control step, e.g. to compare the two paths."""
+        self._c = None
 
     # ---- lifecycle ------------------------------------------------------------------
     def close(self) -> None:
+        self._c = None  # its handle dies with the connection
         if self._client is not None and p.isConnected(self._client):
             p.disconnect(self._client)
         self._client = None  # type: ignore[assignment]
@@ -140,11 +154,18 @@ class HandSim:
         self.time = time
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._c is not None:
+            out = np.empty(2 * NUM_JOINTS)
+            self._c.read_into(out)
+            return out[:NUM_JOINTS], out[NUM_JOINTS:]
         states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
         return np.array(list(map(_POSITION, states))), np.array(list(map(_VELOCITY, states)))
 
     def read_joint_state_into(self, out: np.ndarray, offset: int = 0) -> None:
         """Angles into out[offset:offset + 15], velocities into the next 15 (no new arrays)."""
+        if self._c is not None:
+            self._c.read_into(out, offset)
+            return
         states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
         out[offset : offset + NUM_JOINTS] = list(map(_POSITION, states))
         out[offset + NUM_JOINTS : offset + 2 * NUM_JOINTS] = list(map(_VELOCITY, states))
@@ -180,10 +201,17 @@ class HandSim:
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
         """One control step: hold PD targets (clipped to the limits) for `substeps` physics steps."""
         tgt = np.minimum(np.maximum(targets, JOINT_LOWER), JOINT_UPPER)  # faster than np.clip
-        self.step_clipped(tgt.tolist(), target_velocities)
+        self.step_clipped(tgt, target_velocities)
 
-    def step_clipped(self, targets: list[float], target_velocities: np.ndarray | None = None) -> None:
-        """`step` for PD targets already within the joint limits, as a list of floats."""
+    def step_clipped(self, targets: np.ndarray | list[float], target_velocities: np.ndarray | None = None) -> None:
+        """`step` for PD targets already within the joint limits (float64 array or list of floats)."""
+        if self._c is not None:
+            self._c.step(targets if isinstance(targets, np.ndarray) else np.array(targets, dtype=np.float64),
+                         target_velocities)
+            self.time += self._control_dt
+            return
+        if isinstance(targets, np.ndarray):
+            targets = targets.tolist()
         c = self._client
         tvel = self._zeros if target_velocities is None else list(map(float, target_velocities))
         p.setJointMotorControlArray(

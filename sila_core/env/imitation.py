@@ -220,7 +220,7 @@ class ImitationEnv(gym.Env):
         if self._obs is None:
             raise RuntimeError("ImitationEnv.step called before reset()")
         self._targets_into_work(action)
-        self.sim.step_clipped(self._clipped.tolist())
+        self.sim.step_clipped(self._clipped)
         return self._after_step()
 
     def step_targets(self, targets: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
