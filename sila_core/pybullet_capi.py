@@ -95,21 +95,26 @@ _state_init = _c_function(_I64, _I64, _I32)  # (client, body) -> command
 _joint_state = _c_function(_I32, _I64, _I64, _I32, _I64)  # (client, status, joint, *state)
 
 
+# The kernels' packed arguments (each argument of a compiled call costs a fraction of a us):
+#   ints (int64): the client handle, the body, the control mode, substeps;
+#   indices (int32, (3, n)): each joint's q index, u index and joint index;
+#   gains (float64, (3, n)): each joint's kp, kd and maximum force.
 @njit(cache=True)
-def _step(fn, client, body, mode, q_index, u_index, targets, target_velocities, kp, kd, max_force, substeps):  # noqa: ANN001, ANN202
+def control_kernel(fn, ints, indices, gains, targets, target_velocities):  # noqa: ANN001, ANN201
     """pybullet's setJointMotorControlArray (POSITION_CONTROL) then `substeps` stepSimulation.
     Returns 0, or the status type that was not the expected one."""
-    command = _control_init(fn[2], client, body, mode)
-    for i in range(q_index.shape[0]):
-        _set_dof(fn[3], command, q_index[i], targets[i])
-        _set_dof(fn[4], command, u_index[i], kp[i])
-        _set_dof(fn[5], command, u_index[i], target_velocities[i])
-        _set_dof(fn[6], command, u_index[i], kd[i])
-        _set_dof(fn[7], command, u_index[i], max_force[i])
+    client = ints[0]
+    command = _control_init(fn[2], client, ints[1], ints[2])
+    for i in range(indices.shape[1]):
+        _set_dof(fn[3], command, indices[0, i], targets[i])
+        _set_dof(fn[4], command, indices[1, i], gains[0, i])
+        _set_dof(fn[5], command, indices[1, i], target_velocities[i])
+        _set_dof(fn[6], command, indices[1, i], gains[1, i])
+        _set_dof(fn[7], command, indices[1, i], gains[2, i])
     status = _int_of(fn[1], _submit(fn[0], client, command))
     if status != _DESIRED_STATE_RECEIVED_COMPLETED:
         return status
-    for _ in range(substeps):
+    for _ in range(ints[3]):
         status = _int_of(fn[1], _submit(fn[0], client, _handle_of(fn[8], client)))
         if status != _STEP_FORWARD_SIMULATION_COMPLETED:
             return status
@@ -117,17 +122,18 @@ def _step(fn, client, body, mode, q_index, u_index, targets, target_velocities, 
 
 
 @njit(cache=True)
-def _read(fn, client, body, joints, sensor, out, offset):  # noqa: ANN001, ANN202
+def read_kernel(fn, ints, indices, sensor, out, offset):  # noqa: ANN001, ANN201
     """pybullet's getJointStates: angles into out[offset:offset+n], velocities into the next n.
     Returns 0, or the failing status type (-1 where a joint could not be read)."""
-    status_handle = _submit(fn[0], client, _state_init(fn[9], client, body))
+    client = ints[0]
+    status_handle = _submit(fn[0], client, _state_init(fn[9], client, ints[1]))
     status = _int_of(fn[1], status_handle)
     if status != _ACTUAL_STATE_UPDATE_COMPLETED:
         return status
-    n = joints.shape[0]
+    n = indices.shape[1]
     address = sensor.ctypes.data
     for i in range(n):
-        if _joint_state(fn[10], client, status_handle, joints[i], address) == 0:
+        if _joint_state(fn[10], client, status_handle, indices[2, i], address) == 0:
             return -1
         out[offset + i] = sensor[0]
         out[offset + n + i] = sensor[1]
@@ -210,14 +216,13 @@ class CControl:
 
     def __init__(self, lib: _Library, handle: int, body: int, joints: list[int], q_index: list[int],
                  u_index: list[int], kp: float, kd: float, max_force: float, substeps: int) -> None:
-        self._fn, self._client, self._body = lib.functions, handle, body
         n = len(joints)
-        self._joints = np.array(joints, dtype=np.int32)
-        self._q_index, self._u_index = np.array(q_index, dtype=np.int32), np.array(u_index, dtype=np.int32)
-        self._kp, self._kd = np.full(n, float(kp)), np.full(n, float(kd))
-        self._max_force, self._zeros = np.full(n, float(max_force)), np.zeros(n)
-        self._substeps = substeps
-        self._sensor = np.zeros(_SENSOR_DOUBLES)
+        self.fn = lib.functions
+        self.ints = np.array([handle, body, p.POSITION_CONTROL, substeps], dtype=np.int64)
+        self.indices = np.array([q_index, u_index, joints], dtype=np.int32)
+        self.gains = np.array([[float(kp)] * n, [float(kd)] * n, [float(max_force)] * n])
+        self.zeros = np.zeros(n)  # the target velocities when none are given
+        self.sensor = np.zeros(_SENSOR_DOUBLES)
 
     @classmethod
     def bind(cls, client: int, body: int, joints: list[int], kp: float, kd: float, max_force: float,
@@ -235,15 +240,16 @@ class CControl:
         return cls(lib, handle, body, joints, [i[3] for i in infos], [i[4] for i in infos], kp, kd, max_force, substeps)
 
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
-        """Hold PD targets (float64, within the joint limits) for `substeps` physics steps."""
-        tvel = self._zeros if target_velocities is None else np.asarray(target_velocities, dtype=np.float64)
-        status = _step(self._fn, self._client, self._body, p.POSITION_CONTROL, self._q_index, self._u_index,
-                       targets, tvel, self._kp, self._kd, self._max_force, self._substeps)
-        if status:
-            raise RuntimeError(f"PyBullet control step failed: status {status} from the C API")
+        """Hold PD targets (within the joint limits) for `substeps` physics steps."""
+        tvel = self.zeros if target_velocities is None else np.asarray(target_velocities, dtype=np.float64)
+        check_status(control_kernel(self.fn, self.ints, self.indices, self.gains, targets, tvel))
 
     def read_into(self, out: np.ndarray, offset: int = 0) -> None:
         """Joint angles into out[offset:offset + n], velocities into the next n."""
-        status = _read(self._fn, self._client, self._body, self._joints, self._sensor, out, offset)
-        if status:
-            raise RuntimeError(f"PyBullet joint state read failed: status {status} from the C API")
+        check_status(read_kernel(self.fn, self.ints, self.indices, self.sensor, out, offset))
+
+
+def check_status(status: int) -> None:
+    """Raise where a kernel reported that PyBullet did not answer a command as expected."""
+    if status:
+        raise RuntimeError(f"PyBullet's C API answered status {status} where the command should have completed")

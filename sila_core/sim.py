@@ -119,6 +119,11 @@ class HandSim:
         self.time = 0.0
 
     @property
+    def c_control(self) -> CControl | None:
+        """The compiled control step (sila_core.pybullet_capi), or None: pybullet's Python calls."""
+        return self._c
+
+    @property
     def uses_c_calls(self) -> bool:
         """Whether the control step's PyBullet calls are made from compiled code."""
         return self._c is not None

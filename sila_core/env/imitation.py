@@ -75,7 +75,6 @@ class ImitationEnv(gym.Env):
             motion = load_motion(shipped_motion_path("A"))
         elif not isinstance(motion, ReferenceMotion):
             motion = load_motion(motion)
-        self.motion = motion
         self.config = config or EnvConfig()
         self.step_info = bool(step_info)
         self.sim = HandSim(self.config.sim)
@@ -88,6 +87,7 @@ class ImitationEnv(gym.Env):
         self._target_args = (mode, float(cfg.feedback_gain), float(cfg.residual_scale), float(JOINT_LOWER), float(JOINT_UPPER))
         self._views = {name: self._kernels.view(name) for name in ("q", "qd", "next_target", "next_pose", "next_vel")}
         self._clipped = self._kernels.view("clipped")
+        self.motion = motion  # after _target_args: the compiled step's constants need both
         self._termination = cfg.termination_pose_error
         self._obs: np.ndarray | None = None
         self._total = 0.0
@@ -113,6 +113,7 @@ class ImitationEnv(gym.Env):
             raise TypeError(f"motion: {type(motion).__name__}, expected a ReferenceMotion")
         self._motion = motion
         self._motion_args = (motion.angles, motion.frame_duration, motion.duration, motion.loop)
+        self._step_consts = np.array([*self._target_args, motion.frame_duration, motion.duration, float(motion.loop)])
 
     @property
     def time(self) -> float:
@@ -219,8 +220,20 @@ class ImitationEnv(gym.Env):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._obs is None:
             raise RuntimeError("ImitationEnv.step called before reset()")
+        sim = self.sim
+        c = sim.c_control
+        if (c is not None and sim.time == self._measured_at and type(action) is np.ndarray
+                and action.shape == (NUM_JOINTS,)):  # the whole step as one compiled call
+            t = sim.time + self.dt  # HandSim.step's own time update
+            self._total, self._obs = self._kernels.step_c(c, action, self._step_consts, self._motion.angles, t,
+                                                          t + self.dt)
+            sim.time = t
+            self._measured_at = t
+            self._state = None
+            self._ref = None
+            return self._finish_step()
         self._targets_into_work(action)
-        self.sim.step_clipped(self._clipped)
+        sim.step_clipped(self._clipped)
         return self._after_step()
 
     def step_targets(self, targets: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
@@ -231,9 +244,12 @@ class ImitationEnv(gym.Env):
         return self._after_step()
 
     def _after_step(self) -> tuple[np.ndarray, float, bool, bool, dict]:
+        self._measure()
+        return self._finish_step()
+
+    def _finish_step(self) -> tuple[np.ndarray, float, bool, bool, dict]:
         self._steps += 1
         self._stepped = True
-        self._measure()
         terminated = self._termination is not None and self._work[ERRORS] > self._termination
         truncated = self._steps >= self.config.episode_steps and not terminated
         if not self.step_info:

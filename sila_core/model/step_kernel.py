@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from sila_core.model.kinematics import FingerChains
+from sila_core.pybullet_capi import CControl, check_status, control_kernel, read_kernel
 
 
 @njit(cache=True, fastmath=False)
@@ -220,6 +221,23 @@ def env_targets(action, reference, q, work, mode, feedback_gain, residual_scale,
 
 
 @njit(cache=True, fastmath=False)
+def env_step_c(fn, ints, indices, gains, zeros, sensor, action, work, obs, angles, chain, params, consts, t, t_next):  # noqa: ANN001, ANN201, PLR0913
+    """ImitationEnv.step through PyBullet's C API (sila_core.pybullet_capi) in one call: env_targets
+    from the reference in work[NEXT_TARGET], the control step, the joint read, then env_measure at
+    t (the sim time after the step). `consts`: the target mode, feedback gain, residual scale,
+    joint limits, then the motion's frame duration, duration and loop flag. Returns (status, reward):
+    status 0, or PyBullet's unexpected answer (the reward is then meaningless)."""
+    env_targets(action, work[NEXT_TARGET:NEXT_TARGET + 15], work[Q:Q + 15], work, int(consts[0]), consts[1], consts[2],
+                consts[3], consts[4])
+    status = control_kernel(fn, ints, indices, gains, work[CLIPPED:CLIPPED + 15], zeros)
+    if status == 0:
+        status = read_kernel(fn, ints, indices, sensor, work, Q)
+    if status != 0:
+        return status, 0.0
+    return 0, env_measure(work, obs, angles, chain, params, consts[5], consts[6], consts[7] != 0.0, t, t_next)
+
+
+@njit(cache=True, fastmath=False)
 def tracking_features(obs, next_pose, next_vel, out):  # noqa: ANN001, ANN201
     """sila_core.learning.features' "tracking" inputs: the phase, the (clipped) velocities, the
     reference pose at the next control time minus the observed angles, the reference velocity."""
@@ -244,6 +262,15 @@ class EnvKernels:
 
     def view(self, name: str) -> np.ndarray:
         return self.work[WORK_SLICES[name]]
+
+    def step_c(self, c: CControl, action: np.ndarray, consts: np.ndarray, angles: np.ndarray, t: float,
+               t_next: float) -> tuple[float, np.ndarray]:
+        """(reward, observation) after one control step through `c`; see env_step_c."""
+        obs = np.empty(151, dtype=np.float32)
+        status, total = env_step_c(c.fn, c.ints, c.indices, c.gains, c.zeros, c.sensor, action, self.work, obs, angles,
+                                   self._chain, self._params, consts, t, t_next)
+        check_status(status)
+        return total, obs
 
     def measure(self, angles: np.ndarray, frame_duration: float, duration: float, loop: bool,
                 t: float, t_next: float) -> tuple[float, np.ndarray]:
