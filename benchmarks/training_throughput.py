@@ -18,8 +18,12 @@ env / (env + actor), `actor` being the worker's numpy policy sampling per env st
 Rounds alternate between the variants and the best round of each counts, so machine load
 affects them alike; the bare PyBullet rate of the same run is printed first (env_throughput).
 
+--sac-networks ACTOR/CRITICS ... times SAC `fast`'s learner arithmetic with other network sizes as well
+(e.g. 32x32/64x64: a per-joint actor 32/32 and critics 64/64; mlp/128x128: no per-joint actor), the
+preset's update counts kept, and the best train/env each allows against SAC's env rate.
+
     python benchmarks/training_throughput.py [--seconds 20] [--rounds 2] [--algos ppo ppo-sync sac ppo-tanh-64]
-        [--workers 0 1 2]
+        [--workers 0 1 2] [--sac-networks 64x64/128x128 16x16/64x64 ...]
 """
 
 from __future__ import annotations
@@ -205,7 +209,12 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-sync", "sac"], choices=["ppo", "ppo-sync", "sac", "ppo-tanh-64"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--sac-networks", nargs="*", default=[], metavar="ACTOR/CRITICS")
     args = ap.parse_args()
+    try:  # a malformed one fails before any timing
+        networks = {spec: sac_network(spec) for spec in args.sac_networks}
+    except ValueError as e:
+        ap.error(str(e))
     print(f"host: {os.cpu_count()} CPUs, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"bare PyBullet (env_throughput's bare loop): {bare_rate():.0f} steps/s", flush=True)
     best: dict[tuple[str, str, int], float] = {}
@@ -246,7 +255,28 @@ def main() -> None:
         for workers in args.workers:
             print(f"ppo ({2 + workers} processes: learner, rollout worker, {workers} env workers) against ppo-sync "
                   f"(1 process): {best[('ppo', 'train', workers)] / best[('ppo-sync', 'train', 0)]:.2f}x train")
+    if networks:
+        env = best.get(("sac", "env", 0)) or env_rate(variant_config("sac"), args.seconds / 4)
+        env_us = 1e6 / env
+        print(f"\nSAC `fast`'s learner arithmetic with other networks, the preset's 8 updates per 64 transitions "
+              f"(env {env_us:.0f} us per step):")
+        print(f"{'actor/critics':>16} {'learner us':>11} {'best train/env':>15}")
+        for spec, overrides in networks.items():
+            config = TrainConfig.from_preset("sac", "fast", **overrides)
+            us = min(learner_us(config, args.seconds / 2) for _ in range(args.rounds))
+            print(f"{spec:>16} {us:>11.0f} {env_us / (env_us + us):>15.2f}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+def sac_network(spec: str) -> dict[str, Any]:
+    """TrainConfig overrides for 'AxB/CxD' (per-joint actor A/B, critics C/D; 'mlp' for no per-joint actor)."""
+    try:
+        actor, critics = spec.split("/")
+        sizes = tuple(int(x) for x in critics.split("x"))
+        joint = None if actor == "mlp" else tuple(int(x) for x in actor.split("x"))
+    except ValueError:
+        raise ValueError(f"--sac-networks: {spec!r}, expected ACTOR/CRITICS such as 32x32/64x64 or mlp/128x128") from None
+    return {"per_joint_actor": joint, "hidden_sizes": sizes}
 
 
 if __name__ == "__main__":
