@@ -175,7 +175,7 @@ def _symbol_values(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, in
         if at < 0:
             continue
         hit = np.flatnonzero(entries["name"] == at + 1)
-        if hit.size:
+        if hit.size and np.all(entries["value"][hit] == entries["value"][hit[0]]):  # one symbol, or none
             found[name] = (int(entries["value"][hit[0]]), int(entries["size"][hit[0]]))
     return found
 
@@ -237,7 +237,11 @@ class CControl:
         if not handle or count == 0 or _num_joints(lib.functions, handle, body) != count:
             return None
         infos = [p.getJointInfo(body, j, physicsClientId=client) for j in joints]
-        return cls(lib, handle, body, joints, [i[3] for i in infos], [i[4] for i in infos], kp, kd, max_force, substeps)
+        bound = cls(lib, handle, body, joints, [i[3] for i in infos], [i[4] for i in infos], kp, kd, max_force, substeps)
+        # A read changes nothing in the simulation; it checks this build's status codes.
+        if read_kernel(bound.fn, bound.ints, bound.indices, bound.sensor, np.zeros(2 * len(joints)), 0) != 0:
+            return None
+        return bound
 
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
         """Hold PD targets (within the joint limits) for `substeps` physics steps."""
@@ -252,4 +256,5 @@ class CControl:
 def check_status(status: int) -> None:
     """Raise where a kernel reported that PyBullet did not answer a command as expected."""
     if status:
-        raise RuntimeError(f"PyBullet's C API answered status {status} where the command should have completed")
+        raise RuntimeError(f"PyBullet's C API answered status {status} where the command should have completed "
+                           "(SILA_PYBULLET_CAPI=0 makes pybullet's Python functions do the calls)")
