@@ -228,7 +228,7 @@ class ImitationEnv(gym.Env):
             self._total, self._obs = self._kernels.step_c(c, action, self._step_consts, self._motion.angles, t,
                                                           t + self.dt)
             sim.time = t
-            self._measured_at = t
+            self._measured_at = t  # _measure's bookkeeping, inline: a helper call costs ~1% of the step
             self._state = None
             self._ref = None
             return self._finish_step()
