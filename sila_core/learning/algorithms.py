@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import functools
+import warnings
 from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
 
 from sila_core.env import EnvConfig, ImitationEnv
+from sila_core.errors import ConfigError
 from sila_core.learning.config import ACTIVATIONS, TrainConfig
 from sila_core.learning.features import FeatureWrapper
 from sila_core.learning.motion_mix import MotionMix, MotionResampler
@@ -38,12 +40,34 @@ def residual_sac_class() -> Any:
 
         actor_delay_updates: int = 0
         actor_lr_scale: float = 1.0
+        compiled_update: bool = False  # TrainConfig.compiled_update
+        _sac_update: Any = None  # the compiled step, built on first use; never saved
 
         def _update_learning_rate(self, optimizers: Any) -> None:
             super()._update_learning_rate(optimizers)
             scale = 0.0 if self._n_updates < self.actor_delay_updates else self.actor_lr_scale
             for group in self.actor.optimizer.param_groups:
                 group["lr"] = group["lr"] * scale
+
+        def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+            if not self.compiled_update:
+                return super().train(gradient_steps, batch_size)
+            if self._sac_update is None:
+                from sila_core.learning.sac_update import SACUpdate
+
+                self._sac_update = SACUpdate(self)
+            self.policy.set_training_mode(True)
+            self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+            critic_loss, actor_loss, ent_coef = self._sac_update.train(gradient_steps, batch_size)
+            self._n_updates += gradient_steps
+            self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+            self.logger.record("train/ent_coef", ent_coef)
+            self.logger.record("train/actor_loss", actor_loss)
+            self.logger.record("train/critic_loss", critic_loss)
+            return None
+
+        def _excluded_save_params(self) -> list[str]:
+            return [*super()._excluded_save_params(), "_sac_update"]
 
     return ResidualSAC
 
@@ -174,6 +198,16 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
     model.set_logger(Logger(folder=None, output_formats=[]))
     if config.algo == "sac":
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
+        model.compiled_update = config.compiled_update
+        if config.compiled_update:
+            from sila_core.learning.sac_update import compiler_missing, unsupported_reason
+
+            if (reason := unsupported_reason(model)) is not None:
+                raise ConfigError(f"compiled_update: not available for this SAC model ({reason}), expected compiled_update false")
+            if (missing := compiler_missing()) is not None:
+                # The same step, eagerly: slower, equal up to float rounding.
+                warnings.warn(f"compiled_update: {missing}; SAC runs SB3's own gradient step instead", stacklevel=2)
+                model.compiled_update = False
     with torch.no_grad():
         if config.algo == "sac":
             actor = model.policy.actor

@@ -80,6 +80,10 @@ class TrainConfig:
     # decoupled PPO, and the two overlap on two cores. False: SB3's PPO, collect then update.
     # None: True for PPO, False for SAC (which has no rollouts).
     async_rollouts: bool | None = None
+    # SAC. True: each gradient step runs as one compiled function (sila_core.learning.sac_update),
+    # the same step as SB3's SAC.train up to float rounding, at a fraction of its per-operation
+    # cost. False: SB3's SAC.train.
+    compiled_update: bool = False
     hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
@@ -153,9 +157,23 @@ class TrainConfig:
             raise ConfigError(f"async_rollouts: {shown(self.async_rollouts)}, expected true or false")
         if self.async_rollouts and self.algo != "ppo":
             raise ConfigError(f"async_rollouts: true for {self.algo}, expected it only with algo ppo")
+        if not isinstance(self.compiled_update, bool):
+            raise ConfigError(f"compiled_update: {shown(self.compiled_update)}, expected true or false")
+        if self.compiled_update and self.algo != "sac":
+            raise ConfigError(f"compiled_update: true for {self.algo}, expected it only with algo sac")
         if not isinstance(self.pool_joint_scales, bool):
             raise ConfigError(f"pool_joint_scales: {shown(self.pool_joint_scales)}, expected true or false")
         self._check_algo_params()
+        if self.compiled_update:
+            p = self.algo_params
+            for what, bad in (("ent_coef", str(p.get("ent_coef", "auto")).startswith("auto")),
+                              ("use_sde", bool(p.get("use_sde"))),
+                              ("target_update_interval", p.get("target_update_interval", 1) != 1),
+                              ("n_steps", p.get("n_steps", 1) != 1), ("weight_decay", bool(p.get("weight_decay")))):
+                if bad:
+                    raise ConfigError(f"compiled_update: not available with algo_params.{what} {shown(p.get(what, 'auto'))}"
+                                      " (sila_core.learning.sac_update runs a fixed ent_coef, no gSDE, 1-step returns,"
+                                      " target updates every step, no weight decay), expected compiled_update false")
         if self.per_joint_actor is not None:
             if self.policy_features not in TRACKING_SETS:
                 raise ConfigError(
@@ -238,6 +256,7 @@ class TrainConfig:
             "n_envs": self.n_envs,
             "env_workers": self.env_workers,
             "async_rollouts": self.async_rollouts,
+            "compiled_update": self.compiled_update,
             "hidden_sizes": list(self.hidden_sizes),
             "per_joint_actor": None if self.per_joint_actor is None else list(self.per_joint_actor),
             "activation": self.activation,

@@ -84,6 +84,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
             "action_init_gain": 0.01, "log_std_init": -3.0,  # start at the zero point, small noise
             "actor_delay_updates": 500, "actor_lr_scale": 0.3,  # critic burn-in, slower actor
         },
+        "compiled_update": True,  # SB3's step, compiled (sila_core.learning.sac_update)
     },
 }
 

@@ -1,0 +1,136 @@
+"""SACUpdate: SAC's gradient step as one compiled function, checked against SB3's SAC.train."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from sila_core.errors import ConfigError
+from sila_core.learning import TrainConfig
+from sila_core.learning.algorithms import build_model, local_vec_env, model_class
+from sila_core.learning.sac_update import SACUpdate, compiler_missing, unsupported_reason
+from sila_core.motion import load_motion, shipped_motion_path
+
+needs_compiler = pytest.mark.skipif(compiler_missing() is not None, reason=str(compiler_missing()))
+SMALL = {"per_joint_actor": (8, 8), "hidden_sizes": (16, 16), "n_envs": 2}
+# The actor waits 4 gradient steps, so the first train call covers the critic burn-in.
+PARAMS = {"batch_size": 32, "learning_starts": 64, "actor_delay_updates": 4, "train_freq": 4, "gradient_steps": 4}
+
+
+def _config(**overrides: object) -> TrainConfig:
+    over = {**SMALL, **overrides}
+    over["algo_params"] = {**PARAMS, **dict(over.get("algo_params", {}))}  # type: ignore[arg-type]
+    return TrainConfig.from_preset("sac", "fast", **over)
+
+
+def _model(config: TrainConfig, dtype: torch.dtype = torch.float32) -> object:
+    """The config's SAC model with a replay buffer of 100 random transitions per env."""
+    venv = local_vec_env(config, load_motion(shipped_motion_path("A")), 0)
+    model = build_model(config, venv)
+    venv.close()
+    rng = np.random.default_rng(0)
+    obs_dim, n = venv.observation_space.shape[0], config.n_envs
+    for _ in range(100):
+        obs, next_obs = rng.normal(size=(2, n, obs_dim)).astype(np.float32)
+        model.replay_buffer.add(obs, next_obs, rng.uniform(-1, 1, (n, 15)).astype(np.float32),
+                                rng.normal(size=n).astype(np.float32), rng.uniform(size=n) < 0.05, [{}] * n)
+    model._vec_normalize_env = None  # raw samples: the same in both models
+    if dtype != torch.float32:
+        model.policy.to(dtype)
+        for net in (model.actor, model.critic, model.critic_target):  # SB3's preprocessing casts to float32
+            net.extract_features = lambda obs, extractor: extractor(obs)
+        model.ent_coef_tensor = model.ent_coef_tensor.to(dtype)
+        sample = model.replay_buffer.sample
+        model.replay_buffer.sample = lambda *a, **k: type(s := sample(*a, **k))(
+            *(t.to(dtype) if isinstance(t, torch.Tensor) else t for t in s))
+    return model
+
+
+def _train(model: object, rounds: int, gradient_steps: int = 4, batch: int = 32) -> None:
+    for r in range(rounds):
+        np.random.seed(r)
+        torch.manual_seed(r)
+        model.train(gradient_steps, batch)
+
+
+def _state(model: object) -> dict[str, torch.Tensor]:
+    out = {f"param {n}": p.detach().clone() for n, p in model.policy.named_parameters()}
+    for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer)):
+        for i, state in enumerate(opt.state_dict()["state"].values()):
+            for key, val in state.items():
+                out[f"{name} adam {i} {key}"] = val.clone()
+    return out
+
+
+@pytest.mark.parametrize("actor", ["per-joint", "mlp"])
+def test_the_step_is_sb3s_step_in_float64(actor: str) -> None:
+    """Eager, in float64 (where rounding leaves ~1e-15), after the critic burn-in and 8 actor
+    steps: the same parameters and Adam state as SB3's SAC.train."""
+    config = _config(per_joint_actor=(8, 8) if actor == "per-joint" else None)
+    reference, fused = _model(config, torch.float64), _model(config, torch.float64)
+    reference.compiled_update = False
+    fused._sac_update = SACUpdate(fused, compile=False)
+    _train(reference, 3)
+    _train(fused, 3)
+    assert reference._n_updates == fused._n_updates == 12
+    ref, got = _state(reference), _state(fused)
+    assert ref.keys() == got.keys()
+    for key in ref:
+        torch.testing.assert_close(got[key], ref[key], rtol=1e-9, atol=1e-12, msg=key)
+    assert not torch.equal(ref["param actor.mu.bias"], _state(_model(config, torch.float64))["param actor.mu.bias"])
+
+
+@needs_compiler
+def test_the_compiled_step_matches_the_eager_one() -> None:
+    config = _config()
+    compiled, eager = _model(config), _model(config)
+    eager._sac_update = SACUpdate(eager, compile=False)
+    _train(compiled, 3)
+    _train(eager, 3)
+    got, ref = _state(compiled), _state(eager)
+    for key in ref:
+        torch.testing.assert_close(got[key], ref[key], rtol=1e-3, atol=1e-5, msg=key)
+
+
+@needs_compiler
+def test_the_same_seed_trains_the_same_model(tmp_path: object) -> None:
+    """Two short trainings from one seed end with the same weights to the last bit, and the
+    saved model (no compiled function inside) loads and trains on."""
+    config = _config()
+    models = []
+    for _ in range(2):
+        venv = local_vec_env(config, load_motion(shipped_motion_path("A")), 0)
+        model = build_model(config, venv)
+        model.learn(160)
+        models.append(model)
+    first, second = (_state(m) for m in models)
+    for key in first:
+        assert torch.equal(first[key], second[key]), key
+    path = tmp_path / "model.zip"  # type: ignore[operator]
+    models[0].save(path)
+    loaded = model_class(config).load(path, env=models[0].get_env(), device="cpu")
+    assert loaded.compiled_update and loaded._sac_update is None
+    loaded.learn(32, reset_num_timesteps=False)
+    assert loaded._n_updates > models[0]._n_updates
+    for model in models:
+        model.get_env().close()
+
+
+def test_what_it_cannot_run_is_named() -> None:
+    with pytest.raises(ConfigError, match="compiled_update: not available with algo_params.ent_coef 'auto'"):
+        _config(algo_params={"ent_coef": "auto"})
+    model = _model(_config(algo_params={"ent_coef": "auto"}, compiled_update=False))
+    assert unsupported_reason(model) == "a learned ent_coef ('auto')"
+    with pytest.raises(ValueError, match="auto"):
+        SACUpdate(model)
+    assert unsupported_reason(_model(_config())) is None
+
+
+def test_the_option_is_sacs_only() -> None:
+    assert TrainConfig.from_preset("sac", "fast").compiled_update is True
+    assert TrainConfig.from_preset("sac", "paper").compiled_update is False
+    with pytest.raises(ConfigError, match="compiled_update: true for ppo"):
+        TrainConfig.from_preset("ppo", "fast", compiled_update=True)
+    with pytest.raises(ConfigError, match="compiled_update: 'yes', expected true or false"):
+        TrainConfig.from_preset("sac", "fast", compiled_update="yes")
