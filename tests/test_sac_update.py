@@ -41,9 +41,7 @@ def _model(config: TrainConfig, dtype: torch.dtype = torch.float32) -> object:
         for net in (model.actor, model.critic, model.critic_target):  # SB3's preprocessing casts to float32
             net.extract_features = lambda obs, extractor: extractor(obs)
         model.ent_coef_tensor = model.ent_coef_tensor.to(dtype)
-        sample = model.replay_buffer.sample
-        model.replay_buffer.sample = lambda *a, **k: type(s := sample(*a, **k))(
-            *(t.to(dtype) if isinstance(t, torch.Tensor) else t for t in s))
+        model.replay_buffer.to_torch = lambda array, copy=True: torch.tensor(array, dtype=dtype)
     return model
 
 
@@ -115,6 +113,27 @@ def test_the_same_seed_trains_the_same_model(tmp_path: object) -> None:
     assert loaded._n_updates > models[0]._n_updates
     for model in models:
         model.get_env().close()
+
+
+def test_replay_batches_and_exploration_actions_are_sb3s() -> None:
+    """Eager: one pass over the buffer gives SB3's batches to the bit, and the compiled-path
+    actions equal SB3's predict(deterministic=False) from the same generator state."""
+    model = _model(_config())
+    update = SACUpdate(model, compile=False)
+    np.random.seed(5)
+    ours = update.sample(3, 32)
+    np.random.seed(5)
+    theirs = [model.replay_buffer.sample(32) for _ in range(3)]
+    for a, b in zip(ours, theirs, strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert x is y is None or torch.equal(x, y)
+    obs = np.random.default_rng(1).normal(size=(2, model.observation_space.shape[0])).astype(np.float32)
+    torch.manual_seed(3)
+    got = update.act(obs)
+    torch.manual_seed(3)
+    want, _ = model.predict(obs, deterministic=False)
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-7)
+    assert not np.allclose(got, update.act(obs))  # the noise moves on
 
 
 def test_what_it_cannot_run_is_named() -> None:

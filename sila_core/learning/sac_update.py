@@ -28,6 +28,7 @@ import shutil
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
 import torch as th
 import torch.nn.functional as F
 from torch import nn
@@ -142,9 +143,11 @@ class SACUpdate:
         if reason is not None:
             raise ValueError(f"SACUpdate cannot run this SAC model: {reason}")
         self.model = model
-        _, self.actor_plan = _Forward.actor(model.actor)
+        # The parameter objects stay for the model's life (loading a checkpoint copies into them).
+        self.actor_p, self.actor_plan = _Forward.actor(model.actor)
         n_critics = len(model.critic.q_networks)
-        _, self.critic_plan = _Forward.critic(model.critic, n_critics)
+        self.critic_p, self.critic_plan = _Forward.critic(model.critic, n_critics)
+        self.target_p, _ = _Forward.critic(model.critic_target, n_critics)
         # Per joint, where its inputs sit in the observation: the phase, then its channels.
         self.joint_index = th.tensor([[TRACKING_PHASE_INDEX] + [ch.start + j for ch in TRACKING_JOINT_CHANNELS]
                                       for j in range(NUM_JOINTS)])
@@ -154,6 +157,7 @@ class SACUpdate:
         self.adam_eps = {name: float(opt.param_groups[0]["eps"])
                          for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer))}
         self.step_fn = th.compile(self._step, dynamic=False) if compile else self._step
+        self.act_fn = th.compile(self._act, dynamic=False) if compile else self._act
 
     # -- the networks -----------------------------------------------------------------------------
     def _actor(self, p: Sequence[th.Tensor], obs: th.Tensor, noise: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
@@ -177,6 +181,10 @@ class SACUpdate:
         log_prob = (-((gaussian - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
         log_prob = log_prob - th.sum(th.log(1 - action**2 + _SQUASH_EPSILON), dim=1)
         return action, log_prob.reshape(-1, 1)
+
+    def _act(self, p: Sequence[th.Tensor], obs: th.Tensor, noise: th.Tensor) -> th.Tensor:
+        with th.no_grad():
+            return self._actor(p, obs, noise)[0]
 
     def _critics(self, p: Sequence[th.Tensor], obs: th.Tensor, action: th.Tensor) -> list[th.Tensor]:
         x = th.cat([obs, action], dim=1)
@@ -250,30 +258,68 @@ class SACUpdate:
         return state
 
     def train(self, gradient_steps: int, batch_size: int) -> tuple[float, float, float]:
-        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef.
+        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef."""
+        return self.train_on(self.sample(gradient_steps, batch_size))
 
-        Reads the parameters and optimiser state anew each call, so a loaded checkpoint's are used."""
+    def train_on(self, batches: Sequence[Any]) -> tuple[float, float, float]:
+        """One gradient step per replay batch (from `sample`), as `train` takes them.
+
+        Reads the optimiser state anew each call, so a loaded checkpoint's is used."""
         model = self.model
-        actor_p, _ = _Forward.actor(model.actor)
-        critic_p, _ = _Forward.critic(model.critic, len(self.critic_plan))
-        target_p, _ = _Forward.critic(model.critic_target, len(self.critic_plan))
+        actor_p, critic_p, target_p = self.actor_p, self.critic_p, self.target_p
         actor_state = self._adam_state(model.actor.optimizer, actor_p)
         critic_state = self._adam_state(model.critic.optimizer, critic_p)
         optimizers = (model.actor.optimizer, actor_state), (model.critic.optimizer, critic_state)
         ent_coef = model.ent_coef_tensor
+        dtype = actor_p[0].dtype
         losses = []
-        for _ in range(gradient_steps):
-            data = model.replay_buffer.sample(batch_size, env=model._vec_normalize_env)
+        for data in batches:
             # SB3 draws the current observations' noise first, then the next ones'.
-            noise = th.empty(data.actions.shape, dtype=actor_p[0].dtype).normal_()
-            next_noise = th.empty(data.actions.shape, dtype=actor_p[0].dtype).normal_()
+            noise = th.empty(data.actions.shape, dtype=dtype).normal_()
+            next_noise = th.empty(data.actions.shape, dtype=dtype).normal_()
             adam = []  # per network: Adam's step size and sqrt(bias correction 2), as torch's Adam has them
             for opt, state in optimizers:
                 group, step = opt.param_groups[0], float(state[2][0]) + 1
                 beta1, beta2 = group["betas"]
                 adam += [group["lr"] / (1 - beta1**step), (1 - beta2**step) ** 0.5]
-            losses.append(self.step_fn(actor_p, critic_p, target_p, actor_state, critic_state, data.observations,
-                                       data.actions, data.rewards, data.dones, data.next_observations, noise,
-                                       next_noise, ent_coef, th.tensor(adam, dtype=th.float64)))
+            # SB3's actor and critics cast observations to float32 (preprocess_obs); so do these.
+            losses.append(self.step_fn(actor_p, critic_p, target_p, actor_state, critic_state,
+                                       data.observations.to(dtype), data.actions, data.rewards, data.dones,
+                                       data.next_observations.to(dtype), noise, next_noise, ent_coef,
+                                       th.tensor(adam, dtype=th.float64)))
         critic_loss, actor_loss = th.stack(losses).mean(dim=0).tolist()
         return critic_loss, actor_loss, float(ent_coef)
+
+    def sample(self, gradient_steps: int, batch_size: int) -> list[Any]:
+        """The replay batches of `gradient_steps` calls of SB3's ReplayBuffer.sample, drawn in its
+        order from numpy's generator, gathered and normalised in one pass (the statistics do not
+        change within a train call)."""
+        from stable_baselines3.common.buffers import ReplayBuffer
+        from stable_baselines3.common.type_aliases import ReplayBufferSamples
+
+        model, rb = self.model, self.model.replay_buffer
+        env = model._vec_normalize_env
+        if type(rb) is not ReplayBuffer or rb.optimize_memory_usage:
+            return [rb.sample(batch_size, env=env) for _ in range(gradient_steps)]
+        upper = rb.buffer_size if rb.full else rb.pos
+        draws = [(np.random.randint(0, upper, size=batch_size), np.random.randint(0, high=rb.n_envs, size=(batch_size,)))
+                 for _ in range(gradient_steps)]
+        b, e = (np.concatenate(d) for d in zip(*draws, strict=True))
+        data = (
+            rb._normalize_obs(rb.observations[b, e, :], env),
+            rb.actions[b, e, :],
+            rb._normalize_obs(rb.next_observations[b, e, :], env),
+            (rb.dones[b, e] * (1 - rb.timeouts[b, e])).reshape(-1, 1),
+            rb._normalize_reward(rb.rewards[b, e].reshape(-1, 1), env),
+        )
+        columns = [rb.to_torch(x).split(batch_size) for x in data]
+        return [ReplayBufferSamples(*batch) for batch in zip(*columns, strict=True)]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """SB3's `policy.predict(obs, deterministic=False)` for a Box action space: the squashed
+        Gaussian's sample, unscaled to the action space, with the same noise from torch's generator."""
+        model, actor_p = self.model, self.actor_p
+        obs_t = th.as_tensor(obs).to(actor_p[0].dtype)
+        noise = th.empty((obs_t.shape[0], model.action_space.shape[0]), dtype=actor_p[0].dtype).normal_()
+        actions = self.act_fn(actor_p, obs_t, noise).numpy().reshape((-1, *model.action_space.shape))
+        return model.policy.unscale_action(actions)
