@@ -73,8 +73,11 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "hidden_sizes": (128, 128),  # the critics
-        "per_joint_actor": (64, 64),
+        "hidden_sizes": (64, 64),  # the critics
+        "per_joint_actor": (16, 16),
+        # The gradient steps run while one env worker steps the envs (docs/presets.md).
+        "env_workers": 1,
+        "overlap_updates": True,
         "reward_offset": 1.0,  # centred rewards for the critics
         "train_reward": None,  # the paper's reward, with the 8-step velocity window
         "algo_params": {
@@ -84,7 +87,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
             "action_init_gain": 0.01, "log_std_init": -3.0,  # start at the zero point, small noise
             "actor_delay_updates": 500, "actor_lr_scale": 0.3,  # critic burn-in, slower actor
         },
-        "compiled_update": True,  # SB3's step, compiled (sila_core.learning.sac_update)
+        "compiled_update": True,  # SB3's gradient step, compiled (sila_core.learning.sac_update)
     },
 }
 
