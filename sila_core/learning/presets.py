@@ -73,8 +73,8 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "hidden_sizes": (64, 64),  # the critics
-        "per_joint_actor": (16, 16),
+        "hidden_sizes": (128, 128),  # the critics
+        "per_joint_actor": (64, 64),
         # The gradient steps run while one env worker steps the envs (docs/presets.md).
         "env_workers": 1,
         "overlap_updates": True,
