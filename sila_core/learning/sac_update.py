@@ -1,11 +1,11 @@
 """SAC's gradient step as one compiled function.
 
-SB3's `SAC.train` runs each gradient step as some 700 eager torch operations (the actor's
-distribution objects, two critics and their targets, three Adam steps over one tensor at a time,
-the Polyak loop). On a CPU each costs microseconds whatever the tensor size, so with small
-networks a gradient step costs several milliseconds that are not arithmetic. `SACUpdate` computes
-the same step, the same losses of the same tensors in the same order, as one function that
-`torch.compile` turns into a handful of kernels:
+SB3's `SAC.train` runs each gradient step as hundreds of eager torch operations (the actor's
+distribution objects, two critics and their targets, Adam over one tensor at a time, the Polyak
+loop). On a CPU each costs microseconds whatever the tensor size: with 8/8 and 16/16 networks a
+gradient step still took 5.4 ms. `SACUpdate` computes the same step, the same losses of the same
+tensors in the same order, as one function that `torch.compile` turns into fused kernels around
+the matrix products:
 
 - the actor's squashed Gaussian is written out (SB3's `SquashedDiagGaussianDistribution` and
   torch's `Normal.log_prob`, term for term); its noise is drawn outside, in SB3's order (current
@@ -18,7 +18,8 @@ the same step, the same losses of the same tensors in the same order, as one fun
 - a shared per-joint actor's one-hot joint inputs become a per-joint bias of its first layer:
   the same sum without multiplying the zeros.
 
-Results equal SB3's step up to float rounding (tests/test_sac_update.py).
+Results equal SB3's step up to float rounding (tests/test_sac_update.py). `sample` draws a train
+call's replay batches as SB3 does and gathers them in one pass; `act` is SB3's exploration action.
 """
 
 from __future__ import annotations
