@@ -146,6 +146,17 @@ def test_what_it_cannot_run_is_named() -> None:
     assert unsupported_reason(_model(_config())) is None
 
 
+def test_without_a_compiler_sac_warns_and_runs_sb3s_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    import shutil
+
+    model = _model(_config())
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    assert compiler_missing() is not None
+    with pytest.warns(UserWarning, match="compiled_update: torch.compile needs a C\\+\\+ compiler"):
+        _train(model, 1)
+    assert model.compiled_update is False and model._sac_update is None and model._n_updates == 4
+
+
 def test_the_option_is_sacs_only() -> None:
     assert TrainConfig.from_preset("sac", "fast").compiled_update is True
     assert TrainConfig.from_preset("sac", "paper").compiled_update is False

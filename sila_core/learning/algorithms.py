@@ -51,19 +51,25 @@ def residual_sac_class() -> Any:
                 group["lr"] = group["lr"] * scale
 
         def _compiled(self) -> Any:
-            if self._sac_update is None:
-                from sila_core.learning.sac_update import SACUpdate
+            """The compiled step, or None (compiled_update off, or no C++ compiler here)."""
+            if self._sac_update is None and self.compiled_update:
+                from sila_core.learning.sac_update import SACUpdate, compiler_missing
 
+                if (missing := compiler_missing()) is not None:
+                    # SB3's own step: the same step eagerly, slower, equal up to float rounding.
+                    warnings.warn(f"compiled_update: {missing}; SAC runs SB3's own gradient step instead", stacklevel=3)
+                    self.compiled_update = False
+                    return None
                 self._sac_update = SACUpdate(self)
             return self._sac_update
 
         def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-            if not self.compiled_update:
+            if self._compiled() is None:
                 return super().train(gradient_steps, batch_size)
             # No set_training_mode: nothing in these networks depends on it (SACUpdate runs only
             # Linear layers and activations), and it walks every module on each call.
             self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-            critic_loss, actor_loss, ent_coef = self._compiled().train(gradient_steps, batch_size)
+            critic_loss, actor_loss, ent_coef = self._sac_update.train(gradient_steps, batch_size)
             self._n_updates += gradient_steps
             self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
             self.logger.record("train/ent_coef", ent_coef)
@@ -72,10 +78,10 @@ def residual_sac_class() -> Any:
             return None
 
         def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> Any:
-            if not self.compiled_update or action_noise is not None or self.num_timesteps < learning_starts:
+            if action_noise is not None or self.num_timesteps < learning_starts or self._compiled() is None:
                 return super()._sample_action(learning_starts, action_noise, n_envs)
             # SB3's exploration step with the compiled actor in place of policy.predict.
-            scaled = self.policy.scale_action(self._compiled().act(self._last_obs))
+            scaled = self.policy.scale_action(self._sac_update.act(self._last_obs))
             return self.policy.unscale_action(scaled), scaled
 
         def _excluded_save_params(self) -> list[str]:
@@ -212,14 +218,10 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
         model.compiled_update = config.compiled_update
         if config.compiled_update:
-            from sila_core.learning.sac_update import compiler_missing, unsupported_reason
+            from sila_core.learning.sac_update import unsupported_reason
 
             if (reason := unsupported_reason(model)) is not None:
                 raise ConfigError(f"compiled_update: not available for this SAC model ({reason}), expected compiled_update false")
-            if (missing := compiler_missing()) is not None:
-                # The same step, eagerly: slower, equal up to float rounding.
-                warnings.warn(f"compiled_update: {missing}; SAC runs SB3's own gradient step instead", stacklevel=2)
-                model.compiled_update = False
     with torch.no_grad():
         if config.algo == "sac":
             actor = model.policy.actor
