@@ -59,13 +59,15 @@ def test_each_joint_action_reads_only_that_joints_inputs(motion, algo: str) -> N
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_per_joint_policy_saves_loads_and_scores_identically(motion, algo: str, tmp_path) -> None:
-    cfg = per_joint(algo, total_steps=512, eval_every=256)
+    # SAC through its preset's compiled gradient step (sila_core.learning.sac_update), end to end.
+    cfg = per_joint(algo, total_steps=512, eval_every=256, **({"compiled_update": True} if algo == "sac" else {}))
     result = train(cfg, motion, tmp_path)
     again = train(cfg, motion)
     assert [c.reward for c in again.curve] == [c.reward for c in result.curve]  # same seed, same curve
     assert evaluate_policy(result.model_path, motion, cfg.eval_steps).total == result.final_reward
     assert isinstance(load_policy(result.model_path).model.policy, (PerJointActorCriticPolicy, PerJointSACPolicy))
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
+    assert algo == "ppo" or load_policy(result.model_path).model.compiled_update
 
 
 def test_untrained_per_joint_policy_is_the_zero_action_up_to_rounding(motion) -> None:

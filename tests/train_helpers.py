@@ -12,5 +12,9 @@ def tiny(algo: str = "ppo", **over) -> TrainConfig:
     params.update(over.pop("algo_params", {}))
     base = {"total_steps": 1024, "n_envs": 1, "eval_every": 512, "eval_steps": 200, "hidden_sizes": (32, 32),
             "env": {"episode_steps": 200}}
+    if algo == "sac":
+        # SB3's step: the preset's compiled one compiles for 10-30 s per network shape, and
+        # tests/test_sac_update.py and tests/test_joint_policy.py train through it.
+        base["compiled_update"] = False
     base.update(over)
     return TrainConfig.from_preset(algo, "fast", algo_params=params, **base)
