@@ -79,7 +79,7 @@ def unsupported_reason(model: Any) -> str | None:
         if group["weight_decay"] or group["amsgrad"] or group["maximize"] or isinstance(group["lr"], th.Tensor):
             return f"the {name}'s Adam options (only weight_decay 0, no amsgrad, no maximize)"
     try:
-        _Forward.actor(actor), _Forward.critic(critic, len(critic.q_networks))
+        _Forward.actor(actor), _Forward.critic(critic)
     except TypeError as err:
         return str(err)
     return None
@@ -122,9 +122,9 @@ class _Forward:
         return params, plan
 
     @staticmethod
-    def critic(critic: nn.Module, n_critics: int) -> tuple[list[th.Tensor], list[list[Any]]]:
+    def critic(critic: nn.Module) -> tuple[list[th.Tensor], list[list[Any]]]:
         params: list[th.Tensor] = []
-        return params, [_Forward.sequential(net, params) for net in critic.q_networks[:n_critics]]
+        return params, [_Forward.sequential(net, params) for net in critic.q_networks]
 
 
 def _run(plan: list[Any], params: Sequence[th.Tensor], x: th.Tensor) -> th.Tensor:
@@ -146,9 +146,8 @@ class SACUpdate:
         self.model = model
         # The parameter objects stay for the model's life (loading a checkpoint copies into them).
         self.actor_p, self.actor_plan = _Forward.actor(model.actor)
-        n_critics = len(model.critic.q_networks)
-        self.critic_p, self.critic_plan = _Forward.critic(model.critic, n_critics)
-        self.target_p, _ = _Forward.critic(model.critic_target, n_critics)
+        self.critic_p, self.critic_plan = _Forward.critic(model.critic)
+        self.target_p, _ = _Forward.critic(model.critic_target)
         # Per joint, where its inputs sit in the observation: the phase, then its channels.
         self.joint_index = th.tensor([[TRACKING_PHASE_INDEX] + [ch.start + j for ch in TRACKING_JOINT_CHANNELS]
                                       for j in range(NUM_JOINTS)])
@@ -259,11 +258,7 @@ class SACUpdate:
         return state
 
     def train(self, gradient_steps: int, batch_size: int) -> tuple[float, float, float]:
-        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef."""
-        return self.train_on(self.sample(gradient_steps, batch_size))
-
-    def train_on(self, batches: Sequence[Any]) -> tuple[float, float, float]:
-        """One gradient step per replay batch (from `sample`), as `train` takes them.
+        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef.
 
         Reads the optimiser state anew each call, so a loaded checkpoint's is used."""
         model = self.model
@@ -274,7 +269,7 @@ class SACUpdate:
         ent_coef = model.ent_coef_tensor
         dtype = actor_p[0].dtype
         losses = []
-        for data in batches:
+        for data in self.sample(gradient_steps, batch_size):
             # SB3 draws the current observations' noise first, then the next ones'.
             noise = th.empty(data.actions.shape, dtype=dtype).normal_()
             next_noise = th.empty(data.actions.shape, dtype=dtype).normal_()
