@@ -4,9 +4,9 @@ For PPO and SAC `fast` (TrainConfig.from_preset(algo, "fast"), letter A; `fast` 
 rollouts in a worker process beside the learner, TrainConfig.async_rollouts: two processes, or two
 + --workers env workers), `ppo-sync`, `fast` PPO with SB3's own loop in one process (+ --workers),
 and `ppo-tanh-64`, that loop with `fast` PPO's earlier learner (64/64 + 256/256 tanh,
-benchmarks/ppo_learner_size.py); `fast` SAC runs its gradient steps and exploration actions
-compiled (TrainConfig.compiled_update), and `sac-sb3` is `fast` SAC with SB3's own; prints env
-steps/s of:
+benchmarks/ppo_learner_size.py); `fast` SAC runs its compiled gradient steps while one env worker
+steps the envs (TrainConfig.overlap_updates; two processes), `sac-sync` runs them between
+collections in one process, and `sac-sb3` is SB3's own SAC step and loop; prints env steps/s of:
   env        one training env (the factory's wrappers included) stepped alone with zero actions
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
@@ -42,6 +42,7 @@ import numpy as np
 from sila_core.learning import TrainConfig
 from sila_core.learning.algorithms import EnvFactory, build_model, local_vec_env, make_vec_env
 from sila_core.motion import load_motion, shipped_motion_path
+from sila_core.util.heap import keep_freed_memory
 
 MOTION = "A"
 
@@ -53,8 +54,13 @@ def variant_config(name: str) -> TrainConfig:
         return TrainConfig.from_preset("ppo", "fast", **design_overrides("tanh-64 e5"))
     if name == "ppo-sync":
         return TrainConfig.from_preset("ppo", "fast", async_rollouts=False)
+    if name == "sac-sync":  # the compiled gradient steps, all between two collections
+        return TrainConfig.from_preset("sac", "fast", overlap_updates=False, env_workers=0)
     if name == "sac-sb3":  # SB3's own gradient step and exploration actions
-        return TrainConfig.from_preset("sac", "fast", compiled_update=False)
+        return TrainConfig.from_preset("sac", "fast", compiled_update=False, overlap_updates=False, env_workers=0)
+    if name == "sac-64x64":  # the preset before: per-joint actor 64/64, critics 128/128, compiled, one process
+        return TrainConfig.from_preset("sac", "fast", per_joint_actor=(64, 64), hidden_sizes=(128, 128),
+                                       overlap_updates=False, env_workers=0)
     return TrainConfig.from_preset(name, "fast")
 
 
@@ -107,6 +113,7 @@ def train_rate(config: TrainConfig, workers: int, seconds: float) -> float:
     import torch
 
     torch.set_num_threads(1)  # as sila_core.learning.train does
+    keep_freed_memory()
     venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)
     try:
         model = build_model(config, venv)
@@ -139,6 +146,7 @@ def learner_us(config: TrainConfig, seconds: float) -> float:
     import torch.nn.functional as F
 
     torch.set_num_threads(1)
+    keep_freed_memory()  # as train() does
     venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
     try:
         model = build_model(config, venv)
@@ -223,7 +231,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-sync", "sac", "sac-sb3"], choices=["ppo", "ppo-sync", "sac", "sac-sb3", "ppo-tanh-64"])
+    ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-sync", "sac", "sac-sync", "sac-sb3"], choices=["ppo", "ppo-sync", "sac", "sac-sync", "sac-sb3", "sac-64x64", "ppo-tanh-64"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--sac-networks", nargs="*", default=[], metavar="ACTOR/CRITICS")
     args = ap.parse_args()
@@ -271,10 +279,11 @@ def main() -> None:
         for workers in args.workers:
             print(f"ppo ({2 + workers} processes: learner, rollout worker, {workers} env workers) against ppo-sync "
                   f"(1 process): {best[('ppo', 'train', workers)] / best[('ppo-sync', 'train', 0)]:.2f}x train")
-    if "sac" in args.algos and "sac-sb3" in args.algos:
-        for workers in args.workers:
-            print(f"sac against sac-sb3, workers={workers}: "
-                  f"{best[('sac', 'train', workers)] / best[('sac-sb3', 'train', workers)]:.2f}x train")
+    if "sac" in args.algos and 1 in args.workers and 0 in args.workers:
+        for other in ("sac-sync", "sac-sb3"):
+            if other in args.algos:
+                print(f"sac (the preset: learner + 1 env worker) against {other} (1 process): "
+                      f"{best[('sac', 'train', 1)] / best[(other, 'train', 0)]:.2f}x train")
     if networks:
         env = best.get(("sac", "env", 0)) or env_rate(variant_config("sac"), args.seconds / 4)
         env_us = 1e6 / env

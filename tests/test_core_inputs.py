@@ -324,4 +324,4 @@ def test_train_config_messages_stay_short(over: dict, words: list[str]) -> None:
 def test_train_config_accepts_the_sb3_range_ends() -> None:
     cfg = TrainConfig.from_preset("ppo", algo_params={"gamma": 1.0, "n_steps": 2, "batch_size": 2, "ent_coef": 0})
     assert cfg.algo_params["gamma"] == 1.0
-    assert TrainConfig.from_preset("sac", algo_params={"ent_coef": "auto_0.1"}, compiled_update=False).algo == "sac"
+    assert TrainConfig.from_preset("sac", algo_params={"ent_coef": "auto_0.1"}, compiled_update=False, overlap_updates=False).algo == "sac"

@@ -13,7 +13,7 @@ from sila_core.learning.sac_update import SACUpdate, compiler_missing, unsupport
 from sila_core.motion import load_motion, shipped_motion_path
 
 needs_compiler = pytest.mark.skipif(compiler_missing() is not None, reason=str(compiler_missing()))
-SMALL = {"per_joint_actor": (8, 8), "hidden_sizes": (16, 16), "n_envs": 2}
+SMALL = {"per_joint_actor": (8, 8), "hidden_sizes": (16, 16), "n_envs": 2, "env_workers": 0, "overlap_updates": False}
 # The actor waits 4 gradient steps, so the first train call covers the critic burn-in.
 PARAMS = {"batch_size": 32, "learning_starts": 64, "actor_delay_updates": 4, "train_freq": 4, "gradient_steps": 4}
 
@@ -136,6 +136,75 @@ def test_replay_batches_and_exploration_actions_are_sb3s() -> None:
     assert not np.allclose(got, update.act(obs))  # the noise moves on
 
 
+@pytest.mark.parametrize("pooled", [True, False])
+def test_replay_batches_are_sb3s_through_the_training_normaliser(pooled: bool) -> None:
+    """With the training VecNormalize's moving statistics (pooled joint scales or not) and
+    observations beyond its clip, the one-pass gather and normalisation give SB3's batches."""
+    config = _config(pool_joint_scales=pooled)
+    venv = local_vec_env(config, load_motion(shipped_motion_path("A")), 0)
+    try:
+        model = build_model(config, venv)
+        norm = model._vec_normalize_env
+        assert type(norm).__name__ == "TrainingVecNormalize" and norm.norm_obs and norm.pool_joint_scales is pooled
+        venv.reset()
+        for _ in range(20):
+            venv.step(np.zeros((config.n_envs, 15), dtype=np.float32))
+        rng = np.random.default_rng(0)
+        for _ in range(100):
+            obs, next_obs = (rng.normal(size=(2, config.n_envs, venv.observation_space.shape[0])) * 30).astype(np.float32)
+            model.replay_buffer.add(obs, next_obs, rng.uniform(-1, 1, (config.n_envs, 15)).astype(np.float32),
+                                    rng.normal(size=config.n_envs).astype(np.float32), rng.uniform(size=config.n_envs) < 0.05,
+                                    [{}] * config.n_envs)
+        np.random.seed(5)
+        ours = SACUpdate(model, compile=False).sample(3, 32)
+        np.random.seed(5)
+        theirs = [model.replay_buffer.sample(32, env=norm) for _ in range(3)]
+        for a, b in zip(ours, theirs, strict=True):
+            for x, y in zip(a, b, strict=True):
+                assert x is y is None or (x.dtype == y.dtype and torch.equal(x, y))
+        assert (ours[0].observations.abs() == norm.clip_obs).any()  # the clip was exercised
+    finally:
+        venv.close()
+
+
+@needs_compiler
+def test_overlapped_updates_run_during_the_env_steps_on_a_fixed_schedule() -> None:
+    """With one env worker, each gradient step runs between sending actions and receiving the
+    results; learn returns with every update done, and the same seed gives the same weights."""
+    from sila_core.learning.algorithms import make_vec_env
+
+    config = _config(env_workers=1, overlap_updates=True)
+    sync = _config(env_workers=1, overlap_updates=False)
+    finals = []
+    for cfg in (config, config, sync):
+        venv = make_vec_env(cfg, load_motion(shipped_motion_path("A")))
+        try:
+            model = build_model(cfg, venv)
+            during = []
+            model.learn(64)  # the warm-up: no updates yet
+            # How many batches wait at each call from the env's step_async (n=1).
+            def counted(n: int = 1, model: object = model, run: object = model.run_pending_updates,
+                        during: list[int] = during) -> None:
+                if n == 1:
+                    during.append(len(model._pending_batches))
+                run(n)
+
+            model.run_pending_updates = counted
+            model.learn(96, reset_num_timesteps=False)
+            # 96 steps of 2 envs: 48 env steps, a train call every 4 (12 calls of 4 steps)
+            assert model._n_updates == 48 and not model._pending_batches
+            if cfg.overlap_updates:
+                # None wait in the first collection; 4 steps run in each of the 11 others; the
+                # last train call's 4 run when learn returns.
+                assert len(during) == 48 and sum(1 for k in during if k > 0) == 44
+            finals.append(_state(model))
+        finally:
+            venv.close()
+    for key in finals[0]:
+        assert torch.equal(finals[0][key], finals[1][key]), key
+    assert not torch.equal(finals[0]["param actor.mu.weight"], finals[2]["param actor.mu.weight"])
+
+
 def test_what_it_cannot_run_is_named() -> None:
     with pytest.raises(ConfigError, match="compiled_update: not available with algo_params.ent_coef 'auto'"):
         _config(algo_params={"ent_coef": "auto"})
@@ -164,4 +233,6 @@ def test_the_option_is_sacs_only() -> None:
         TrainConfig.from_preset("ppo", "fast", compiled_update=True)
     with pytest.raises(ConfigError, match="compiled_update: 'yes', expected true or false"):
         TrainConfig.from_preset("sac", "fast", compiled_update="yes")
-
+    with pytest.raises(ConfigError, match="overlap_updates: true without compiled_update, expected compiled_update true or overlap_updates false"):
+        TrainConfig.from_preset("sac", "fast", compiled_update=False)
+    assert TrainConfig.from_preset("sac", "fast", compiled_update=False, overlap_updates=False).env_workers == 1

@@ -184,4 +184,5 @@ def test_env_workers_config_picks_the_worker_vec_env() -> None:
         venv.close()
     with pytest.raises(ConfigError, match="env_workers"):
         TrainConfig.from_preset("ppo", "fast", n_envs=2, env_workers=3)
-    assert TrainConfig.from_preset("sac", "fast").env_workers == 0
+    assert TrainConfig.from_preset("ppo", "fast").env_workers == 0
+    assert TrainConfig.from_preset("sac", "fast").env_workers == 1  # its gradient steps overlap the worker's env steps

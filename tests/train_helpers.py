@@ -14,7 +14,8 @@ def tiny(algo: str = "ppo", **over) -> TrainConfig:
             "env": {"episode_steps": 200}}
     if algo == "sac":
         # SB3's step: the preset's compiled one compiles for 10-30 s per network shape, and
-        # tests/test_sac_update.py and tests/test_joint_policy.py train through it.
-        base["compiled_update"] = False
+        # tests/test_sac_update.py and tests/test_joint_policy.py train through it. One process:
+        # the overlapped schedule with an env worker is tested in tests/test_sac_update.py.
+        base.update(compiled_update=False, overlap_updates=False, env_workers=0)
     base.update(over)
     return TrainConfig.from_preset(algo, "fast", algo_params=params, **base)

@@ -8,6 +8,7 @@ from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.errors import ConfigError
@@ -42,7 +43,9 @@ def residual_sac_class() -> Any:
         actor_delay_updates: int = 0
         actor_lr_scale: float = 1.0
         compiled_update: bool = False  # TrainConfig.compiled_update
+        overlap_updates: bool = False  # TrainConfig.overlap_updates
         _sac_update: Any = None  # the compiled step, built on first use; never saved
+        _pending_batches: tuple[Any, ...] | list[Any] = ()  # overlap_updates: replay batches still to learn from
 
         def _update_learning_rate(self, optimizers: Any) -> None:
             super()._update_learning_rate(optimizers)
@@ -58,7 +61,7 @@ def residual_sac_class() -> Any:
                 if (missing := compiler_missing()) is not None:
                     # SB3's own step: the same step eagerly, slower, equal up to float rounding.
                     warnings.warn(f"compiled_update: {missing}; SAC runs SB3's own gradient step instead", stacklevel=3)
-                    self.compiled_update = False
+                    self.compiled_update = self.overlap_updates = False
                     return None
                 self._sac_update = SACUpdate(self)
             return self._sac_update
@@ -66,16 +69,40 @@ def residual_sac_class() -> Any:
         def train(self, gradient_steps: int, batch_size: int = 64) -> None:
             if self._compiled() is None:
                 return super().train(gradient_steps, batch_size)
+            if self.overlap_updates:
+                # Steps the last collection did not take run now; these run during the next one,
+                # on batches drawn now (the same draws as SB3's, in its order).
+                self.run_pending_updates(len(self._pending_batches))
+                self._pending_batches = self._compiled().sample(gradient_steps, batch_size)
+            else:
+                self._run_updates(self._compiled().sample(gradient_steps, batch_size))
+            return None
+
+        def run_pending_updates(self, n: int = 1) -> None:
+            if n > 0 and self._pending_batches:
+                batches, self._pending_batches = self._pending_batches[:n], self._pending_batches[n:]
+                self._run_updates(batches)
+
+        def _run_updates(self, batches: list[Any]) -> None:
             # No set_training_mode: nothing in these networks depends on it (SACUpdate runs only
             # Linear layers and activations), and it walks every module on each call.
             self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-            critic_loss, actor_loss, ent_coef = self._sac_update.train(gradient_steps, batch_size)
-            self._n_updates += gradient_steps
+            critic_loss, actor_loss, ent_coef = self._compiled().train_on(batches)
+            self._n_updates += len(batches)
             self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
             self.logger.record("train/ent_coef", ent_coef)
             self.logger.record("train/actor_loss", actor_loss)
             self.logger.record("train/critic_loss", critic_loss)
-            return None
+
+        def _setup_learn(self, *args: Any, **kwargs: Any) -> Any:
+            if self.overlap_updates and self.env is not None and not isinstance(self.env, UpdateWhileStepping):
+                self.env = UpdateWhileStepping(self.env, self)
+            return super()._setup_learn(*args, **kwargs)
+
+        def learn(self, *args: Any, **kwargs: Any) -> Any:
+            out = super().learn(*args, **kwargs)
+            self.run_pending_updates(len(self._pending_batches))  # the model learn returns has every update
+            return out
 
         def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> Any:
             if action_noise is not None or self.num_timesteps < learning_starts or self._compiled() is None:
@@ -85,9 +112,28 @@ def residual_sac_class() -> Any:
             return self.policy.unscale_action(scaled), scaled
 
         def _excluded_save_params(self) -> list[str]:
-            return [*super()._excluded_save_params(), "_sac_update"]
+            return [*super()._excluded_save_params(), "_sac_update", "_pending_batches"]
 
     return ResidualSAC
+
+
+class UpdateWhileStepping(VecEnvWrapper):
+    """Runs one of the learner's pending gradient steps between sending the actions and waiting
+    for the env workers' results (ResidualSAC with overlap_updates)."""
+
+    def __init__(self, venv: Any, learner: Any) -> None:
+        super().__init__(venv)
+        self.learner = learner
+
+    def step_async(self, actions: Any) -> None:
+        self.venv.step_async(actions)
+        self.learner.run_pending_updates(1)
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        return self.venv.step_wait()
 
 
 class EnvFactory:
@@ -216,7 +262,7 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
     model.set_logger(Logger(folder=None, output_formats=[]))
     if config.algo == "sac":
         model.actor_delay_updates, model.actor_lr_scale = actor_delay, actor_lr_scale
-        model.compiled_update = config.compiled_update
+        model.compiled_update, model.overlap_updates = config.compiled_update, config.overlap_updates
         if config.compiled_update:
             from sila_core.learning.sac_update import unsupported_reason
 

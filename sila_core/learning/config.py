@@ -84,6 +84,12 @@ class TrainConfig:
     # the same step as SB3's SAC.train up to float rounding, at a fraction of its per-operation
     # cost. False: SB3's SAC.train.
     compiled_update: bool = False
+    # SAC with compiled_update. True: the gradient steps of each train call run one per env step of
+    # the collection that follows, each while the env workers step the envs (env_workers >= 1), so
+    # learner and simulation share the two cores. The collecting policy then lags the learner by
+    # up to one train call's steps, on a fixed schedule (the same seed gives the same run).
+    # False: SB3's order, all gradient steps between two collections.
+    overlap_updates: bool = False
     hidden_sizes: tuple[int, ...] = (128, 128)
     # None: the actor is an MLP over all inputs (hidden_sizes). A tuple: the actor is one MLP of
     # these sizes shared by the joints, each reading its own inputs (sila_core.learning.policies;
@@ -164,6 +170,11 @@ class TrainConfig:
         if not isinstance(self.pool_joint_scales, bool):
             raise ConfigError(f"pool_joint_scales: {shown(self.pool_joint_scales)}, expected true or false")
         self._check_algo_params()
+        if not isinstance(self.overlap_updates, bool):
+            raise ConfigError(f"overlap_updates: {shown(self.overlap_updates)}, expected true or false")
+        if self.overlap_updates and not self.compiled_update:
+            raise ConfigError("overlap_updates: true without compiled_update, expected compiled_update true"
+                              " or overlap_updates false")
         if self.compiled_update:
             p = self.algo_params
             for what, bad in (("ent_coef", str(p.get("ent_coef", "auto")).startswith("auto")),
@@ -257,6 +268,7 @@ class TrainConfig:
             "env_workers": self.env_workers,
             "async_rollouts": self.async_rollouts,
             "compiled_update": self.compiled_update,
+            "overlap_updates": self.overlap_updates,
             "hidden_sizes": list(self.hidden_sizes),
             "per_joint_actor": None if self.per_joint_actor is None else list(self.per_joint_actor),
             "activation": self.activation,

@@ -101,6 +101,24 @@ def _update_and_normalize(obs, mean, var, count, pooled_starts, pooled_size, eps
     return bc + count
 
 
+# A replay batch's observations gathered and normalised in one pass: numpy's fancy indexing,
+# then VecNormalize.normalize_obs (a deepcopy and three float64 temporaries), took 0.4 ms per
+# 2048 rows here. The arithmetic is normalize_obs's, so the numbers are the same to the bit.
+@njit(cache=True, fastmath=False)
+def gather_normalized(src, rows, mean, scale, clip, out):  # noqa: ANN001, ANN201
+    """out[i] = clip((src[rows[i]] - mean) / scale, -clip, clip) as float32, for src (m, d) float32."""
+    d = src.shape[1]
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        for j in range(d):
+            z = (np.float64(src[r, j]) - mean[j]) / scale[j]
+            if z < -clip:
+                z = -clip
+            elif z > clip:
+                z = clip
+            out[i, j] = np.float32(z)
+
+
 @functools.cache
 def vec_normalize_class(pool_joint_scales: bool) -> Any:
     """SB3's VecNormalize with the same numbers at less cost per step, for the training envs; with
@@ -141,8 +159,24 @@ def vec_normalize_class(pool_joint_scales: bool) -> Any:
             return obs, rewards, dones, infos
 
         def _normalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
+            return np.clip((obs - obs_rms.mean) / self._scale(obs_rms), -self.clip_obs, self.clip_obs)
+
+        def _scale(self, obs_rms: Any) -> np.ndarray:
             var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var
-            return np.clip((obs - obs_rms.mean) / np.sqrt(var + self.epsilon), -self.clip_obs, self.clip_obs)
+            return np.sqrt(var + self.epsilon)
+
+        def normalize_rows(self, src: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
+            """normalize_obs(src[rows]) for a 2-D float32 array, in one pass; None where
+            normalize_obs does more than that (dict observations, other dtypes)."""
+            rms = self.obs_rms
+            if not self.norm_obs:
+                return src[rows]
+            if isinstance(rms, dict) or src.ndim != 2 or src.dtype != np.float32:
+                return None
+            out = np.empty((rows.shape[0], src.shape[1]), dtype=np.float32)
+            gather_normalized(src, rows, np.asarray(rms.mean, dtype=np.float64),
+                              np.asarray(self._scale(rms), dtype=np.float64), float(self.clip_obs), out)
+            return out
 
         def _unnormalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
             var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var

@@ -73,8 +73,11 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "hidden_sizes": (128, 128),  # the critics
-        "per_joint_actor": (64, 64),
+        "hidden_sizes": (96, 96),  # the critics
+        "per_joint_actor": (32, 32),
+        # The gradient steps run while one env worker steps the envs (docs/presets.md).
+        "env_workers": 1,
+        "overlap_updates": True,
         "reward_offset": 1.0,  # centred rewards for the critics
         "train_reward": None,  # the paper's reward, with the 8-step velocity window
         "algo_params": {

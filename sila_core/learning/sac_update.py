@@ -156,8 +156,11 @@ class SACUpdate:
                       for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer))}
         self.adam_eps = {name: float(opt.param_groups[0]["eps"])
                          for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer))}
-        self.step_fn = th.compile(self._step, dynamic=False) if compile else self._step
-        self.act_fn = th.compile(self._act, dynamic=False) if compile else self._act
+        # The C++ wrapper calls the kernels without the Python wrapper's per-tensor work (views,
+        # allocations and size checks, ~0.7 ms of a gradient step of ~4 ms here).
+        options = {"cpp_wrapper": True}
+        self.step_fn = th.compile(self._step, dynamic=False, options=options) if compile else self._step
+        self.act_fn = th.compile(self._act, dynamic=False, options=options) if compile else self._act
 
     # -- the networks -----------------------------------------------------------------------------
     def _actor(self, p: Sequence[th.Tensor], obs: th.Tensor, noise: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
@@ -258,7 +261,11 @@ class SACUpdate:
         return state
 
     def train(self, gradient_steps: int, batch_size: int) -> tuple[float, float, float]:
-        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef.
+        """`gradient_steps` steps of SAC.train; returns the mean critic loss, actor loss and ent_coef."""
+        return self.train_on(self.sample(gradient_steps, batch_size))
+
+    def train_on(self, batches: Sequence[Any]) -> tuple[float, float, float]:
+        """One gradient step per replay batch (from `sample`), in order; returns as `train`.
 
         Reads the optimiser state anew each call, so a loaded checkpoint's is used."""
         model = self.model
@@ -269,7 +276,7 @@ class SACUpdate:
         ent_coef = model.ent_coef_tensor
         dtype = actor_p[0].dtype
         losses = []
-        for data in self.sample(gradient_steps, batch_size):
+        for data in batches:
             # SB3 draws the current observations' noise first, then the next ones'.
             noise = th.empty(data.actions.shape, dtype=dtype).normal_()
             next_noise = th.empty(data.actions.shape, dtype=dtype).normal_()
@@ -301,12 +308,21 @@ class SACUpdate:
         draws = [(np.random.randint(0, upper, size=batch_size), np.random.randint(0, high=rb.n_envs, size=(batch_size,)))
                  for _ in range(gradient_steps)]
         b, e = (np.concatenate(d) for d in zip(*draws, strict=True))
+        rows = b * rb.n_envs + e  # the draws' rows of the buffers with their env axis flattened
+
+        def flat(x: np.ndarray) -> np.ndarray:
+            return x.reshape(rb.buffer_size * rb.n_envs, *x.shape[2:])
+
+        def obs(x: np.ndarray) -> np.ndarray:
+            gathered = env.normalize_rows(flat(x), rows) if hasattr(env, "normalize_rows") else None
+            return gathered if gathered is not None else rb._normalize_obs(np.take(flat(x), rows, axis=0), env)
+
         data = (
-            rb._normalize_obs(rb.observations[b, e, :], env),
-            rb.actions[b, e, :],
-            rb._normalize_obs(rb.next_observations[b, e, :], env),
-            (rb.dones[b, e] * (1 - rb.timeouts[b, e])).reshape(-1, 1),
-            rb._normalize_reward(rb.rewards[b, e].reshape(-1, 1), env),
+            obs(rb.observations),
+            np.take(flat(rb.actions), rows, axis=0),
+            obs(rb.next_observations),
+            (np.take(flat(rb.dones), rows) * (1 - np.take(flat(rb.timeouts), rows))).reshape(-1, 1),
+            rb._normalize_reward(np.take(flat(rb.rewards), rows).reshape(-1, 1), env),
         )
         columns = [rb.to_torch(x).split(batch_size) for x in data]
         return [ReplayBufferSamples(*batch) for batch in zip(*columns, strict=True)]
