@@ -53,6 +53,17 @@ def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
     return pooled
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _normalized(x, mean, scale, clip):  # noqa: ANN001, ANN201
+    """VecNormalize's np.clip((x - mean) / scale, -clip, clip) for one float32 value, as float32."""
+    z = (np.float64(x) - mean) / scale
+    if z < -clip:
+        z = -clip
+    elif z > clip:
+        z = clip
+    return np.float32(z)
+
+
 # The training normaliser's per-step work, SB3's RunningMeanStd.update then VecNormalize's
 # normalisation, fused into one numba call: as a dozen numpy calls right after the physics steps
 # (cold caches) it took over 100 us of each 8-env step here. Every operation is numpy's, in numpy's
@@ -92,12 +103,7 @@ def _update_and_normalize(obs, mean, var, count, pooled_starts, pooled_size, eps
         scale[j] = math.sqrt(scale[j] + epsilon)
     for i in range(n):
         for j in range(d):
-            z = (np.float64(obs[i, j]) - mean[j]) / scale[j]
-            if z < -clip:
-                z = -clip
-            elif z > clip:
-                z = clip
-            out[i, j] = np.float32(z)
+            out[i, j] = _normalized(obs[i, j], mean[j], scale[j], clip)
     return bc + count
 
 
@@ -111,12 +117,7 @@ def gather_normalized(src, rows, mean, scale, clip, out):  # noqa: ANN001, ANN20
     for i in range(rows.shape[0]):
         r = rows[i]
         for j in range(d):
-            z = (np.float64(src[r, j]) - mean[j]) / scale[j]
-            if z < -clip:
-                z = -clip
-            elif z > clip:
-                z = clip
-            out[i, j] = np.float32(z)
+            out[i, j] = _normalized(src[r, j], mean[j], scale[j], clip)
 
 
 @functools.cache
