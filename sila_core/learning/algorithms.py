@@ -107,7 +107,7 @@ def residual_sac_class() -> Any:
         def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> Any:
             if action_noise is not None or self.num_timesteps < learning_starts or self._compiled() is None:
                 return super()._sample_action(learning_starts, action_noise, n_envs)
-            # SB3's exploration step with the compiled actor in place of policy.predict.
+            # SB3's exploration step, SACUpdate.act in place of policy.predict.
             scaled = self.policy.scale_action(self._sac_update.act(self._last_obs))
             return self.policy.unscale_action(scaled), scaled
 

@@ -73,7 +73,7 @@ PRESET_VALUES: dict[tuple[str, str], dict[str, Any]] = {
         },
     },
     ("sac", "fast"): {
-        "hidden_sizes": (96, 96),  # the critics
+        "hidden_sizes": (64, 64),  # the critics
         "per_joint_actor": (32, 32),
         # The gradient steps run while one env worker steps the envs (docs/presets.md).
         "env_workers": 1,

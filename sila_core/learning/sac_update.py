@@ -157,10 +157,9 @@ class SACUpdate:
         self.adam_eps = {name: float(opt.param_groups[0]["eps"])
                          for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer))}
         # The C++ wrapper calls the kernels without the Python wrapper's per-tensor work (views,
-        # allocations and size checks, ~0.7 ms of a gradient step of ~4 ms here).
+        # allocations and size checks, about a sixth of a gradient step here).
         options = {"cpp_wrapper": True}
         self.step_fn = th.compile(self._step, dynamic=False, options=options) if compile else self._step
-        self.act_fn = th.compile(self._act, dynamic=False, options=options) if compile else self._act
 
     # -- the networks -----------------------------------------------------------------------------
     def _actor(self, p: Sequence[th.Tensor], obs: th.Tensor, noise: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
@@ -184,10 +183,6 @@ class SACUpdate:
         log_prob = (-((gaussian - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
         log_prob = log_prob - th.sum(th.log(1 - action**2 + _SQUASH_EPSILON), dim=1)
         return action, log_prob.reshape(-1, 1)
-
-    def _act(self, p: Sequence[th.Tensor], obs: th.Tensor, noise: th.Tensor) -> th.Tensor:
-        with th.no_grad():
-            return self._actor(p, obs, noise)[0]
 
     def _critics(self, p: Sequence[th.Tensor], obs: th.Tensor, action: th.Tensor) -> list[th.Tensor]:
         x = th.cat([obs, action], dim=1)
@@ -329,9 +324,38 @@ class SACUpdate:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """SB3's `policy.predict(obs, deterministic=False)` for a Box action space: the squashed
-        Gaussian's sample, unscaled to the action space, with the same noise from torch's generator."""
-        model, actor_p = self.model, self.actor_p
-        obs_t = th.as_tensor(obs).to(actor_p[0].dtype)
-        noise = th.empty((obs_t.shape[0], model.action_space.shape[0]), dtype=actor_p[0].dtype).normal_()
-        actions = self.act_fn(actor_p, obs_t, noise).numpy().reshape((-1, *model.action_space.shape))
+        Gaussian's sample, unscaled to the action space, with the same noise from torch's generator.
+
+        The actor runs in numpy on views of its parameters (so always the current ones): at a
+        collection step's few rows a torch call costs more in dispatch than the arithmetic."""
+        model, plan = self.model, self.actor_plan
+        p = [t.detach().numpy() for t in self.actor_p]
+        obs = np.asarray(obs, dtype=p[0].dtype)
+        noise = th.empty((obs.shape[0], model.action_space.shape[0]), dtype=self.actor_p[0].dtype).normal_().numpy()
+        if plan["per_joint"]:
+            n, (joints, width) = obs.shape[0], self.joint_index.shape
+            x = obs[:, self.joint_index.numpy()].reshape(n * joints, width)  # 2-D: numpy's matmul is BLAS's
+            w = p[0]
+            h = (x @ w[:, :width].T + p[1]).reshape(n, joints, -1) + w[:, width:].T
+            h = _run_numpy(plan["trunk"][1:], p, h.reshape(n * joints, -1))
+            mean = (h @ p[plan["mu"]].T + p[plan["mu"] + 1]).reshape(n, joints)
+            log_std = (h @ p[plan["log_std"]].T + p[plan["log_std"] + 1]).reshape(n, joints)
+        else:
+            h = _run_numpy(plan["trunk"], p, obs)
+            mean = h @ p[plan["mu"]].T + p[plan["mu"] + 1]
+            log_std = h @ p[plan["log_std"]].T + p[plan["log_std"] + 1]
+        std = np.exp(np.clip(log_std, _LOG_STD_MIN, _LOG_STD_MAX))
+        actions = np.tanh(mean + noise * std).reshape((-1, *model.action_space.shape))
         return model.policy.unscale_action(actions)
+
+
+def _run_numpy(plan: list[Any], params: Sequence[np.ndarray], x: np.ndarray) -> np.ndarray:
+    """_run's plan in numpy."""
+    for step in plan:
+        if isinstance(step, tuple):
+            x = x @ params[step[1]].T + params[step[1] + 1]
+        elif step is F.relu:
+            x = np.maximum(x, 0)
+        else:
+            x = np.tanh(x)
+    return x
