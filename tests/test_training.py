@@ -372,6 +372,10 @@ def test_cli_train_env_workers(tmp_path: Path, capsys) -> None:
     assert _checked_config(build_parser().parse_args(argv[:2])).env_workers == 0  # the preset's
     for flag, value in (("--async-rollouts", True), ("--no-async-rollouts", False)):
         assert _checked_config(build_parser().parse_args([*argv[:2], flag])).async_rollouts is value
+    sac = [*argv[:2], "--algo", "sac"]
+    assert _checked_config(build_parser().parse_args(sac)).overlap_updates is True  # the preset's
+    one_process = _checked_config(build_parser().parse_args([*sac, "--no-overlap-updates", "--env-workers", "0"]))
+    assert one_process.overlap_updates is False and one_process.env_workers == 0
     bad = tmp_path / "bad"
     assert main(["train", str(MOTION_PATH), "--n-envs", "2", "--env-workers", "3", "--out", str(bad), "--no-progress"]) == 2
     err = capsys.readouterr().err

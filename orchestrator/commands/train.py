@@ -42,6 +42,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--async-rollouts", action=argparse.BooleanOptionalAction, default=None,
                    help="PPO: a worker process collects each rollout while this one learns from the one before "
                         "(one update stale; default: the preset's)")
+    p.add_argument("--overlap-updates", action=argparse.BooleanOptionalAction, default=None,
+                   help="SAC: each gradient step runs while the env workers step the envs "
+                        "(default: the preset's)")
     p.add_argument("--eval-every", type=number(1, STEPS_MAX, integer=True), default=None,
                    help="env steps between evaluations (default: the preset's)")
     p.add_argument("--hidden", default=None, help="MLP hidden sizes, comma-separated, e.g. 1024,512")
@@ -66,6 +69,8 @@ def _overrides(args: argparse.Namespace) -> dict:
         over["env_workers"] = args.env_workers
     if args.async_rollouts is not None:
         over["async_rollouts"] = args.async_rollouts
+    if args.overlap_updates is not None:
+        over["overlap_updates"] = args.overlap_updates
     if args.eval_every is not None:
         over["eval_every"] = args.eval_every
     if args.hidden:
