@@ -42,7 +42,6 @@ from sila_core.learning.checkpoints import (
 from sila_core.learning.config import TrainConfig
 from sila_core.learning.normalize import ObsNormalizer
 from sila_core.motion import ReferenceMotion
-from sila_core.util.heap import keep_freed_memory
 from sila_core.util.io import git_commit, write_json
 
 
@@ -104,7 +103,6 @@ def train(
     if not isinstance(motion, ReferenceMotion):
         raise ConfigError(f"motion: {type(motion).__name__}, expected a ReferenceMotion")
     torch.set_num_threads(1)
-    keep_freed_memory()  # the learner's per-step blocks reuse their pages (sila_core.util.heap)
     set_random_seed(config.seed)
     out = Path(out_dir) if out_dir is not None else None
     checkpoint = resumable_checkpoint(config, out) if resume else None
