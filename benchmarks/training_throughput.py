@@ -6,7 +6,8 @@ rollouts in a worker process beside the learner, TrainConfig.async_rollouts: two
 and `ppo-tanh-64`, that loop with `fast` PPO's earlier learner (64/64 + 256/256 tanh,
 benchmarks/ppo_learner_size.py); `fast` SAC runs its compiled gradient steps while one env worker
 steps the envs (TrainConfig.overlap_updates; two processes), `sac-sync` runs them between
-collections in one process, and `sac-sb3` is SB3's own SAC step and loop; prints env steps/s of:
+collections in one process, `sac-sb3` is SB3's own SAC step and loop, and `sac-64x64` the preset
+before (64/64 + 128/128, compiled, one process); prints env steps/s of:
   env        one training env (the factory's wrappers included) stepped alone with zero actions
   vec        the training vec env (all n_envs, VecNormalize included) with zero actions: no learner
   train      model.learn after the warm-up (one PPO rollout, SAC's learning_starts)
@@ -42,7 +43,6 @@ import numpy as np
 from sila_core.learning import TrainConfig
 from sila_core.learning.algorithms import EnvFactory, build_model, local_vec_env, make_vec_env
 from sila_core.motion import load_motion, shipped_motion_path
-from sila_core.util.heap import keep_freed_memory
 
 MOTION = "A"
 
@@ -113,7 +113,6 @@ def train_rate(config: TrainConfig, workers: int, seconds: float) -> float:
     import torch
 
     torch.set_num_threads(1)  # as sila_core.learning.train does
-    keep_freed_memory()
     venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)
     try:
         model = build_model(config, venv)
@@ -146,7 +145,6 @@ def learner_us(config: TrainConfig, seconds: float) -> float:
     import torch.nn.functional as F
 
     torch.set_num_threads(1)
-    keep_freed_memory()  # as train() does
     venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
     try:
         model = build_model(config, venv)
@@ -280,7 +278,7 @@ def main() -> None:
             print(f"ppo ({2 + workers} processes: learner, rollout worker, {workers} env workers) against ppo-sync "
                   f"(1 process): {best[('ppo', 'train', workers)] / best[('ppo-sync', 'train', 0)]:.2f}x train")
     if "sac" in args.algos and 1 in args.workers and 0 in args.workers:
-        for other in ("sac-sync", "sac-sb3"):
+        for other in ("sac-sync", "sac-sb3", "sac-64x64"):
             if other in args.algos:
                 print(f"sac (the preset: learner + 1 env worker) against {other} (1 process): "
                       f"{best[('sac', 'train', 1)] / best[(other, 'train', 0)]:.2f}x train")

@@ -26,8 +26,18 @@ def test_sac_speed_variants_build() -> None:
     assert delays == [500, 125, 63]  # the actor starts after the same env steps
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo-sync", "sac", "ppo-tanh-64"])
+@pytest.mark.parametrize("name", ["ppo", "ppo-sync", "sac", "sac-sync", "sac-sb3", "sac-64x64", "ppo-tanh-64"])
 def test_training_throughput_variants_build(name: str) -> None:
     import training_throughput
 
     assert isinstance(training_throughput.variant_config(name), TrainConfig)
+
+
+def test_training_throughput_sac_baselines_are_one_process() -> None:
+    """The SAC baselines the preset is divided by run SB3's order in one process."""
+    import training_throughput
+
+    for name in ("sac-sync", "sac-sb3", "sac-64x64"):
+        config = training_throughput.variant_config(name)
+        assert not config.overlap_updates and config.env_workers == 0, name
+    assert training_throughput.variant_config("sac-64x64").per_joint_actor == (64, 64)
