@@ -115,10 +115,12 @@ def test_the_same_seed_trains_the_same_model(tmp_path: object) -> None:
         model.get_env().close()
 
 
-def test_replay_batches_and_exploration_actions_are_sb3s() -> None:
-    """Eager: one pass over the buffer gives SB3's batches to the bit, and the compiled-path
-    actions equal SB3's predict(deterministic=False) from the same generator state."""
-    model = _model(_config())
+@pytest.mark.parametrize("per_joint_actor", [(8, 8), None])
+def test_replay_batches_and_exploration_actions_are_sb3s(per_joint_actor: tuple[int, ...] | None) -> None:
+    """Eager: one pass over the buffer gives SB3's batches to the bit, and the exploration
+    actions (numpy's arithmetic) equal SB3's predict(deterministic=False) from the same generator
+    state, for the per-joint and the MLP actor."""
+    model = _model(_config(per_joint_actor=per_joint_actor))
     update = SACUpdate(model, compile=False)
     np.random.seed(5)
     ours = update.sample(3, 32)
