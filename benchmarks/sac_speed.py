@@ -35,7 +35,7 @@ def variants(gradient_steps: list[int]) -> dict[str, TrainConfig]:
 
 
 def measure(config: TrainConfig, seconds: float) -> float:
-    return train_rate(config, 0, seconds)  # in process, as train() runs it
+    return train_rate(config, config.env_workers, seconds)  # as train() runs it (fast SAC: 1 env worker)
 
 
 def main() -> None:

@@ -238,3 +238,5 @@ def test_the_option_is_sacs_only() -> None:
     with pytest.raises(ConfigError, match="overlap_updates: true without compiled_update, expected compiled_update true or overlap_updates false"):
         TrainConfig.from_preset("sac", "fast", compiled_update=False)
     assert TrainConfig.from_preset("sac", "fast", compiled_update=False, overlap_updates=False).env_workers == 1
+    with pytest.raises(ConfigError, match="overlap_updates: true with env_workers 0, expected env_workers 1 or more"):
+        TrainConfig.from_preset("sac", "fast", env_workers=0)

@@ -84,8 +84,8 @@ class TrainConfig:
     # the same step as SB3's SAC.train up to float rounding, at a fraction of its per-operation
     # cost. False: SB3's SAC.train.
     compiled_update: bool = False
-    # SAC with compiled_update. True: the gradient steps of each train call run one per env step of
-    # the collection that follows, each while the env workers step the envs (env_workers >= 1), so
+    # SAC with compiled_update and env_workers >= 1. True: the gradient steps of each train call run
+    # one per env step of the collection that follows, each while the env workers step the envs, so
     # learner and simulation share the two cores. The collecting policy then lags the learner by
     # up to one train call's steps, on a fixed schedule (the same seed gives the same run).
     # False: SB3's order, all gradient steps between two collections.
@@ -174,6 +174,10 @@ class TrainConfig:
             raise ConfigError(f"overlap_updates: {shown(self.overlap_updates)}, expected true or false")
         if self.overlap_updates and not self.compiled_update:
             raise ConfigError("overlap_updates: true without compiled_update, expected compiled_update true"
+                              " or overlap_updates false")
+        if self.overlap_updates and self.env_workers == 0:
+            # In one process the interleaved steps only lose the learner's caches (slower than SB3's order).
+            raise ConfigError("overlap_updates: true with env_workers 0, expected env_workers 1 or more"
                               " or overlap_updates false")
         if self.compiled_update:
             p = self.algo_params
