@@ -180,8 +180,7 @@ def vec_normalize_class(pool_joint_scales: bool) -> Any:
             return out
 
         def _unnormalize_obs(self, obs: np.ndarray, obs_rms: Any) -> np.ndarray:
-            var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var
-            return obs * np.sqrt(var + self.epsilon) + obs_rms.mean
+            return obs * self._scale(obs_rms) + obs_rms.mean
 
     TrainingVecNormalize.pool_joint_scales = pool_joint_scales
     return TrainingVecNormalize
