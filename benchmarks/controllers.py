@@ -22,9 +22,9 @@ from pathlib import Path
 from sila_core.control import make_controller
 from sila_core.env import EnvConfig
 from sila_core.evaluation import evaluate, evaluate_lookahead, evaluate_retargeting
-from sila_core.model.contact import ContactModel
 from sila_core.motion import load_motion, shipped_motion_path
 from sila_core.sim import SimConfig
+from sila_core.sim.contact import ContactModel
 
 REPO = Path(__file__).resolve().parents[1]
 AUTHORS = REPO.parent / "shared" / "data" / "deepmimic_motions"

@@ -6,7 +6,7 @@ Prints steps/s of:
   env       ImitationEnv.step (PD targets, physics, state, reference, reward, observation, info)
   train     the same with step_info=False, as the training envs run it (no info dict)
   *-py      the same loop with pybullet's Python functions doing the control step's calls
-            instead of HandSim's compiled C calls (sila_core.pybullet_capi)
+            instead of HandSim's compiled C calls (sila_core.sim.pybullet_capi)
 for the hand with self-collision on (the default) and off, and the ratios to bare, with each
 loop's per-step overhead in microseconds beside the bare step time. The physics cost depends on
 the trajectory (joint limits add constraint rows), so the -py env loops also time their own
@@ -27,11 +27,11 @@ import time
 import numpy as np
 import pybullet as p
 
-import sila_core.sim
+import sila_core.sim.hand_sim
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.motion import random_motion
-from sila_core.pybullet_capi import unavailable_reason
 from sila_core.sim import SimConfig
+from sila_core.sim.pybullet_capi import unavailable_reason
 
 
 class TimedPyBullet:
@@ -78,7 +78,7 @@ def env_loop(env: ImitationEnv, steps: int, timed: TimedPyBullet | None = None) 
     action = np.zeros(15, dtype=np.float32)
     env.reset(seed=0)
     if timed is not None:
-        timed.seconds, sila_core.sim.p = 0.0, timed
+        timed.seconds, sila_core.sim.hand_sim.p = 0.0, timed
     try:
         t0 = time.perf_counter()
         for _ in range(steps):
@@ -87,7 +87,7 @@ def env_loop(env: ImitationEnv, steps: int, timed: TimedPyBullet | None = None) 
                 env.reset()
         return steps / (time.perf_counter() - t0)
     finally:
-        sila_core.sim.p = p
+        sila_core.sim.hand_sim.p = p
 
 
 def main() -> None:

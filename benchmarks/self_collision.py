@@ -3,7 +3,7 @@
     python benchmarks/self_collision.py [--csv OUT.csv]
 
 For the open hand and each distinct shape of `sila_core.motion.alphabet`: on the collision
-shapes (`sila_core.model.contact.ContactModel`, PyBullet's distances, parent-child pairs
+shapes (`sila_core.sim.contact.ContactModel`, PyBullet's distances, parent-child pairs
 excluded) the number of overlapping link pairs, the deepest overlap and its pair; then in the
 simulation (self-collision on), the deepest contact while the PD holds the shape for 1 s from
 the shape itself, and, from the open hand, while it closes into the shape and holds it.
@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sila_core.model.contact import ContactModel
 from sila_core.motion.alphabet import ALPHABET
 from sila_core.sim import HandSim
+from sila_core.sim.contact import ContactModel
 
 
 def held_penetration(angles: np.ndarray, start: np.ndarray, steps: int = 240) -> float:

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from orchestrator.cli import main
-from sila_core.model.contact import ContactModel, ProjectionConfig
 from sila_core.motion import load_parquet
+from sila_core.sim.contact import ContactModel, ProjectionConfig
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""HandSim's compiled control step (sila_core.pybullet_capi) is pybullet's Python calls, to the last bit."""
+"""HandSim's compiled control step (sila_core.sim.pybullet_capi) is pybullet's Python calls, to the last bit."""
 
 from __future__ import annotations
 
@@ -11,10 +11,9 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from sila_core import pybullet_capi
 from sila_core.env import EnvConfig, ImitationEnv
 from sila_core.motion import random_motion
-from sila_core.sim import HandSim, SimConfig
+from sila_core.sim import HandSim, SimConfig, pybullet_capi
 
 
 def _pair(config: SimConfig) -> tuple[HandSim, HandSim]:
@@ -92,7 +91,7 @@ def test_a_closed_sim_raises_instead_of_calling_a_dead_handle() -> None:
 
 
 def test_the_environment_variable_turns_the_c_path_off() -> None:
-    code = ("from sila_core import pybullet_capi; from sila_core.sim import HandSim; "
+    code = ("from sila_core.sim import pybullet_capi; from sila_core.sim import HandSim; "
             "print(pybullet_capi.unavailable_reason()); print(HandSim().uses_c_calls)")
     env = dict(os.environ, SILA_PYBULLET_CAPI="0")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout

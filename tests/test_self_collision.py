@@ -9,12 +9,12 @@ import pytest
 
 from sila_core.errors import ConfigError
 from sila_core.evaluation import evaluate_retargeting
-from sila_core.model.contact import ContactModel, ProjectionConfig, project_frames, tip_pair
 from sila_core.model.hand import FINGERS, never_touching_pairs
 from sila_core.motion import load_motion
 from sila_core.motion.alphabet import ALPHABET
 from sila_core.motion.letters import HANDSHAPES
 from sila_core.sim import HandSim, SimConfig
+from sila_core.sim.contact import ContactModel, ProjectionConfig, project_frames, tip_pair
 
 TOLERANCE = ProjectionConfig().tolerance
 GAP = ProjectionConfig().contact_gap

@@ -12,9 +12,9 @@ import pytest
 
 from sila_core.env import MAX_OBS_VELOCITY, EnvConfig, ImitationEnv
 from sila_core.env.reward import FIXED_ROOT_ERROR, TERMS
+from sila_core.env.step_kernel import StepKernel
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER
 from sila_core.model.kinematics import FingerChains
-from sila_core.model.step_kernel import StepKernel
 from sila_core.motion import ReferenceMotion, random_motion
 from sila_core.sim import HandSim
 

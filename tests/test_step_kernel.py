@@ -7,8 +7,8 @@ import pytest
 
 from sila_core.env import MAX_OBS_VELOCITY, EnvConfig, ImitationEnv
 from sila_core.env.reward import FIXED_ROOT_ERROR, TERMS, RewardConfig, imitation_reward
+from sila_core.env.step_kernel import StepKernel
 from sila_core.model.kinematics import FingerChains, HandKinematics
-from sila_core.model.step_kernel import StepKernel
 from sila_core.motion import random_motion
 
 

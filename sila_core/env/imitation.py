@@ -26,9 +26,7 @@ import numpy as np
 
 from sila_core.env.config import EnvConfig
 from sila_core.env.reward import FIXED_ROOT_ERROR, TERMS, RewardTerms
-from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
-from sila_core.model.kinematics import FingerChains
-from sila_core.model.step_kernel import (
+from sila_core.env.step_kernel import (
     ABSOLUTE,
     ERRORS,
     RESIDUAL_CLIP,
@@ -38,6 +36,8 @@ from sila_core.model.step_kernel import (
     Q,
     env_targets,
 )
+from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
+from sila_core.model.kinematics import FingerChains
 from sila_core.motion import ReferenceMotion, load_motion, shipped_motion_path
 from sila_core.sim import HandSim, HandState
 
@@ -154,7 +154,7 @@ class ImitationEnv(gym.Env):
         return float(self._work[VALUES + TERMS.index(name)])
 
     def work_view(self, name: str) -> np.ndarray:
-        """A view of one block of the last measurement (sila_core.model.step_kernel.WORK_SLICES:
+        """A view of one block of the last measurement (sila_core.env.step_kernel.WORK_SLICES:
         "q", "ref_pose", ...), overwritten in place by every step: for wrappers that read it
         each step without copies."""
         return self._kernels.view(name)
@@ -191,7 +191,7 @@ class ImitationEnv(gym.Env):
 
         Link poses come from the hand's kinematics applied to the simulated joint angles rather than
         from PyBullet's getLinkStates: with a fixed palm they agree to float precision (tested),
-        and one compiled call (sila_core.model.step_kernel) is far cheaper than the numpy version.
+        and one compiled call (sila_core.env.step_kernel) is far cheaper than the numpy version.
         """
         sim = self.sim
         sim.read_joint_state_into(self._work, Q)

@@ -35,12 +35,12 @@ from sila_core.extraction.smoothing import (
     one_euro,
     resample,
 )
-from sila_core.model.contact import ProjectionConfig, project_frames
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.motion import ReferenceMotion
 from sila_core.motion.holds import HoldConfig
 from sila_core.motion.letters import StaticMotionTiming, static_shape_motion
 from sila_core.motion.readout import ReadoutConfig, read_motion, readout_json
+from sila_core.sim.contact import ProjectionConfig, project_frames
 
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff"})
 HANDS = ("auto", "right", "left")
@@ -67,7 +67,7 @@ class ExtractionConfig:
     holds: what counts as holding a shape when choosing the signing hand.
     readout: the handshape read-out stored in the motion's metadata (`readout`, JSON).
     feasible: take every frame to the nearest pose the SiLa hand can take without its fingers
-    passing through each other (`sila_core.model.contact.project`): a real hand's touching
+    passing through each other (`sila_core.sim.contact.project`): a real hand's touching
     fingers, fitted onto this hand's thicker capsules, can overlap on it.
     """
 

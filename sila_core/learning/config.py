@@ -16,6 +16,7 @@ from sila_core.env import EnvConfig, RewardConfig
 from sila_core.errors import ConfigError, reject_unknown_keys, shown
 from sila_core.learning.features import FEATURE_SETS, TRACKING_SETS
 from sila_core.learning.motion_mix import MotionMix
+from sila_core.learning.presets import PRESET_VALUES
 from sila_core.learning.sb3_ranges import check_sb3_params
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
@@ -236,8 +237,6 @@ class TrainConfig:
     @classmethod
     def from_preset(cls, algo: str, preset: str = "fast", **overrides: Any) -> TrainConfig:
         """The preset's values, then `overrides` (algo_params, env and train_reward merge key by key)."""
-        from sila_core.learning.presets import PRESET_VALUES, preset_values
-
         if algo not in ALGOS:
             raise ConfigError(f"algo: {shown(algo)}, expected one of {', '.join(ALGOS)}")
         if preset not in PRESETS:
@@ -245,7 +244,7 @@ class TrainConfig:
         if (algo, preset) not in PRESET_VALUES:
             have = [p for p in PRESETS if (algo, p) in PRESET_VALUES]
             raise ConfigError(f"preset: {preset!r} is not defined for {algo}, expected one of {', '.join(have)}")
-        base = preset_values(algo, preset)
+        base = _preset_values(algo, preset)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - known)
         if unknown:
@@ -344,3 +343,18 @@ def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
     for k, v in over.items():
         out[k] = _merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else v
     return out
+
+
+def _preset_values(algo: str, preset: str) -> dict[str, Any]:
+    """The preset as a plain dict of TrainConfig fields (env and train_reward as dicts)."""
+    values = TrainConfig().to_dict()
+    values["async_rollouts"] = None  # the algorithm's default unless the preset says
+    for key, val in PRESET_VALUES[(algo, preset)].items():
+        if isinstance(val, (EnvConfig, MotionMix)):
+            val = val.to_dict()
+        elif isinstance(val, tuple):
+            val = list(val)
+        values[key] = dict(val) if isinstance(val, dict) else val
+    values["algo"] = algo
+    values["preset"] = preset
+    return values

@@ -30,8 +30,8 @@ import gymnasium as gym
 import numpy as np
 
 from sila_core.env import OBS_SIZE, ImitationEnv
+from sila_core.env.step_kernel import tracking_features
 from sila_core.model.hand import NUM_JOINTS
-from sila_core.model.step_kernel import tracking_features
 
 FEATURE_SETS: tuple[str, ...] = ("none", "tracking", "tracking_no_phase", "phase_fourier")
 PHASE_FREQUENCIES = 8

@@ -101,19 +101,3 @@ PRESET_VALUES[("ppo", "spell")] = {**_SPELL, "activation": "tanh", "per_joint_ac
                                    "async_rollouts": False}
 PRESET_VALUES[("sac", "spell")] = {**PRESET_VALUES[("sac", "fast")], **_SPELL}
 
-
-def preset_values(algo: str, preset: str) -> dict[str, Any]:
-    """The preset as a plain dict of TrainConfig fields (env and train_reward as dicts)."""
-    from sila_core.learning.config import TrainConfig
-
-    values = TrainConfig().to_dict()
-    values["async_rollouts"] = None  # the algorithm's default unless the preset says
-    for key, val in PRESET_VALUES[(algo, preset)].items():
-        if isinstance(val, (EnvConfig, MotionMix)):
-            val = val.to_dict()
-        elif isinstance(val, tuple):
-            val = list(val)
-        values[key] = dict(val) if isinstance(val, dict) else val
-    values["algo"] = algo
-    values["preset"] = preset
-    return values

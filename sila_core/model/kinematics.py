@@ -142,7 +142,7 @@ class FingerChains:
     Each finger is a fixed base frame followed by three revolute joints that share one axis
     (local x) and whose origins are pure translations along the parent's z, then a fixed tip.
     Then link k's rotation is R_base * Rx(theta_1 + ... + theta_k), which needs one cos/sin
-    per joint instead of a matrix chain (see sila_core.model.step_kernel). The constructor checks
+    per joint instead of a matrix chain (see sila_core.env.step_kernel). The constructor checks
     the URDF has this structure; `HandKinematics.forward` is the general reference the kernel
     is tested against.
     """

@@ -15,7 +15,7 @@ fingertips meet, then rounded to 0.05 rad. The shapes of 1, U (2), W (6), 7 and 
 moved, within those contacts, to the ASL number handshapes as real photos of the digits read them:
 the ring and pinky of 7 and 6 bent low at the knuckle, the middle of 8 bent over, the thumb of 1
 and 2 folded onto the palm (sila_core/extraction/README.md, the digit photos).
-Last, every shape went through the contact projection (`sila_core.model.contact`) and was rounded
+Last, every shape went through the contact projection (`sila_core.sim.contact`) and was rounded
 to 1e-3 rad: the contact shapes had their fingertips meeting inside each other (up to 12 mm deep
 on the collision capsules), and now touch at the surface; W's thumb cannot reach the pinky on this
 hand (its thumb has no opposition axis): it stays as designed, 7.6 mm short. docs/presets.md

@@ -6,7 +6,7 @@ descriptions below, not copied from anyone's capture. For the two letters whose 
 is a contact (D: the thumb touches the middle finger; F: the thumb touches the index), the
 thumb angles were picked with a coarse grid search (0.1 rad steps) over the model's own forward
 kinematics (`sila_core.model.kinematics`), so that the fingertips meet on the SiLa hand. Then every
-shape went through the contact projection (`sila_core.model.contact`): only D moved (at most
+shape went through the contact projection (`sila_core.sim.contact`): only D moved (at most
 0.049 rad), its thumb and middle fingertip closed from 2.2 mm apart to touching; a test checks each
 shape is feasible and keeps its contact.
 

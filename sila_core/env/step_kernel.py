@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from sila_core.model.kinematics import FingerChains
-from sila_core.pybullet_capi import CControl, check_status, control_kernel, read_kernel
+from sila_core.sim.pybullet_capi import CControl, check_status, control_kernel, read_kernel
 
 
 @njit(cache=True, fastmath=False)
@@ -222,7 +222,7 @@ def env_targets(action, reference, q, work, mode, feedback_gain, residual_scale,
 
 @njit(cache=True, fastmath=False)
 def env_step_c(fn, ints, indices, gains, zeros, sensor, action, work, obs, angles, chain, params, consts, t, t_next):  # noqa: ANN001, ANN201, PLR0913
-    """ImitationEnv.step through PyBullet's C API (sila_core.pybullet_capi) in one call: env_targets
+    """ImitationEnv.step through PyBullet's C API (sila_core.sim.pybullet_capi) in one call: env_targets
     from the reference in work[NEXT_TARGET], the control step, the joint read, then env_measure at
     t (the sim time after the step). `consts`: the target mode, feedback gain, residual scale,
     joint limits, then the motion's frame duration, duration and loop flag. Returns (status, reward):

@@ -27,7 +27,7 @@ from sila_core.model.hand import (
     URDF_PATH,
     never_touching_pairs,
 )
-from sila_core.pybullet_capi import CControl
+from sila_core.sim.pybullet_capi import CControl
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
 
@@ -113,14 +113,14 @@ class HandSim:
         self._forces = [self.config.max_force] * NUM_JOINTS
         self._zeros = [0.0] * NUM_JOINTS
         self._substeps, self._control_dt = self.config.substeps, self.config.control_dt  # read every step
-        # The same calls made from compiled code (sila_core.pybullet_capi); None: pybullet's Python calls.
+        # The same calls made from compiled code (sila_core.sim.pybullet_capi); None: pybullet's Python calls.
         self._c = CControl.bind(c, self.body, self.joint_indices, self.config.kp, self.config.kd,
                                 self.config.max_force, self.config.substeps)
         self.time = 0.0
 
     @property
     def c_control(self) -> CControl | None:
-        """The compiled control step (sila_core.pybullet_capi), or None: pybullet's Python calls."""
+        """The compiled control step (sila_core.sim.pybullet_capi), or None: pybullet's Python calls."""
         return self._c
 
     @property

@@ -23,7 +23,7 @@ from scipy.optimize import minimize
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import FINGERS, JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, never_touching_pairs
-from sila_core.sim import HandSim, SimConfig
+from sila_core.sim.hand_sim import HandSim, SimConfig
 
 PALM = "palm"
 LINKS: tuple[str, ...] = (PALM, *SEGMENT_LINKS)
