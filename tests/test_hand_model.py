@@ -1,12 +1,12 @@
-"""The hand model: the URDF loads, has 15 revolute joints with limits, and simulates sanely."""
+"""The paper's hand (`paper15`): the URDF loads, has 15 revolute joints with limits, and simulates sanely
+(tests/test_hand_models.py loads and simulates every hand model)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pybullet as p
-import pytest
 
-from sila_core.model.hand import ASSET_DIR, JOINT_NAMES, TIP_LINKS, URDF_PATH, generate_urdf
+from sila_core.model.hand import JOINT_NAMES, TIP_LINKS, URDF_PATH, generate_urdf
 from sila_core.sim import HandSim, SimConfig
 
 
@@ -29,21 +29,6 @@ def test_urdf_has_15_revolute_joints_with_limits() -> None:
             assert (lower, upper) == (0.0, 2.0), name
             assert sum(abs(a) > 0 for a in axis) == 1, f"{name} must have a single axis"
         assert set(TIP_LINKS) <= set(links)
-    finally:
-        p.disconnect(client)
-
-
-@pytest.mark.parametrize("urdf", sorted(ASSET_DIR.parent.glob("*/*.urdf")), ids=lambda x: x.name)
-def test_every_model_loads_and_simulates(urdf) -> None:  # noqa: ANN001
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
-        p.setGravity(0, 0, -9.81, physicsClientId=client)
-        for _ in range(240):
-            p.stepSimulation(physicsClientId=client)
-        n = p.getNumJoints(body, physicsClientId=client)
-        states = p.getJointStates(body, list(range(n)), physicsClientId=client)
-        assert np.all(np.isfinite([s[0] for s in states]))
     finally:
         p.disconnect(client)
 

@@ -1,2 +1,3 @@
-"""The hand: its anthropometric model (`hand`, the one source of the URDF in `assets/`), its
-forward kinematics (`kinematics`) and the compiled per-step kernel (`step_kernel`)."""
+"""The hand as data and kinematics, below the simulator: a hand model's spec (`spec`), the models
+themselves (`hands`, each with its URDF and README), the paper's hand's anthropometry (`hand`) and
+forward kinematics (`kinematics`). Nothing here imports PyBullet."""

@@ -1,7 +1,7 @@
 """The SiLa hand: 5 fingers x 3 single-axis revolute joints (15 DoF), fixed palm.
 
 This module is the one canonical source of the model. `generate_urdf()` writes
-`assets/sila_hand/sila_hand.urdf`; a test checks the committed file equals its output.
+`hands/paper15/paper15.urdf` through `paper15_spec()`; a test checks the committed file equals its output.
 
 Frame: right hand, palm facing -y, fingers along +z, thumb on the +x side.
 Flexion is positive rotation about each joint's local x axis, which bends the finger
@@ -14,9 +14,10 @@ Ergonomics 35(3):261-273, scaled to a hand length of 0.19 m (adult mean).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
+
+from sila_core.model.spec import HandSpec, Joint, Link
 
 FINGERS: tuple[str, ...] = ("thumb", "index", "middle", "ring", "pinky")
 JOINT_KINDS: tuple[str, ...] = ("mcp", "pip", "dip")
@@ -94,107 +95,41 @@ def never_touching_pairs() -> tuple[tuple[str, str], ...]:
     return tuple(out)
 
 
-def _fmt(values: tuple[float, ...]) -> str:
-    return " ".join(f"{v:.5g}" for v in values)
-
-
-def _cylinder_inertial(length: float, radius: float) -> str:
-    mass = SEGMENT_DENSITY_KG_M3 * math.pi * radius**2 * length
-    ixx = mass * (3 * radius**2 + length**2) / 12.0
-    izz = mass * radius**2 / 2.0
-    return (
-        f'    <inertial>\n      <origin xyz="0 0 {length / 2:.5g}" rpy="0 0 0"/>\n'
-        f'      <mass value="{mass:.5g}"/>\n'
-        f'      <inertia ixx="{ixx:.5g}" ixy="0" ixz="0" iyy="{ixx:.5g}" iyz="0" izz="{izz:.5g}"/>\n'
-        f"    </inertial>\n"
-    )
-
-
-def _capsule_collision(length: float, radius: float, distal: bool) -> str:
-    # A capsule: PyBullet's capsule contacts are exact (its margin is the radius), where a
-    # cylinder's convex margin reports about a millimetre of false overlap. A proximal or middle
-    # capsule runs joint to joint, its round ends overlapping the neighbour it is excluded from
-    # colliding with; a distal capsule's round end stops at the fingertip.
-    core = length - radius if distal else length
-    return (
-        f'    <collision>\n      <origin xyz="0 0 {core / 2:.5g}" rpy="0 0 0"/>\n'
-        f'      <geometry><capsule radius="{radius:.5g}" length="{core:.5g}"/></geometry>\n    </collision>\n'
-    )
-
-
-def _segment_link(name: str, length: float, radius: float, material: str, distal: bool) -> str:
-    # Each segment is a cylinder from the joint along +z, with a sphere at the knuckle.
-    geom = f'<cylinder radius="{radius:.5g}" length="{length:.5g}"/>'
-    origin = f'<origin xyz="0 0 {length / 2:.5g}" rpy="0 0 0"/>'
-    return (
-        f'  <link name="{name}">\n'
-        f"    <visual>\n      {origin}\n      <geometry>{geom}</geometry>\n"
-        f'      <material name="{material}"/>\n    </visual>\n'
-        f'    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
-        f'      <geometry><sphere radius="{radius:.5g}"/></geometry>\n'
-        f'      <material name="{material}"/>\n    </visual>\n'
-        f"{_capsule_collision(length, radius, distal)}"
-        f"{_cylinder_inertial(length, radius)}"
-        f"  </link>\n"
+def paper15_spec() -> HandSpec:
+    """This hand as a `HandSpec`: the palm box, then each finger's three segments and its tip."""
+    px, py, pz = PALM_SIZE_M
+    links = [Link("palm", "box", size=PALM_SIZE_M, mass=0.4, inertia=(0.00026, 0.00045, 0.00023), com_z=pz / 2,
+                  material="palm")]
+    joints = []
+    landmarks: list[tuple[str, tuple[float, float, float]]] = [("palm", (0.0, 0.0, 0.0))]
+    for fg in finger_geometry():
+        parent = "palm"
+        origin_xyz, origin_rpy = fg.base_xyz, fg.base_rpy
+        for kind, segment, length in zip(JOINT_KINDS, ("proximal", "middle", "distal"), fg.lengths, strict=True):
+            link = f"{fg.name}_{segment}"
+            links.append(Link(link, "segment", length=length, radius=fg.radius, distal=segment == "distal"))
+            joints.append(Joint(f"{fg.name}_{kind}", parent, link, origin_xyz, origin_rpy, (1.0, 0.0, 0.0),
+                                JOINT_LOWER, JOINT_UPPER))
+            landmarks.append((link, (0.0, 0.0, 0.0)))
+            parent, origin_xyz, origin_rpy = link, (0.0, 0.0, length), (0.0, 0.0, 0.0)
+        tip = f"{fg.name}_tip"
+        links.append(Link(tip, "tip", radius=fg.radius * 0.8, material="nail"))
+        joints.append(Joint(f"{fg.name}_tip_joint", parent, tip, origin_xyz, (0.0, 0.0, 0.0), fixed=True))
+        landmarks.append((tip, (0.0, 0.0, 0.0)))
+    return HandSpec(
+        name="paper15", robot_name="sila_hand", root="palm", links=tuple(links), joints=tuple(joints),
+        landmarks=tuple(landmarks), kp=0.22, kd=0.87, max_force=100.0, never_touching=never_touching_pairs(),
+        description="The paper's hand: 5 fingers x 3 flexion joints in [0, 2] rad, a fixed palm.",
     )
 
 
 def generate_urdf() -> str:
     """Return the URDF text of the SiLa hand."""
-    px, py, pz = PALM_SIZE_M
-    parts = [
-        '<?xml version="1.0"?>\n',
-        "<!-- Generated by sila_core.model.hand.generate_urdf(); do not edit by hand. -->\n",
-        '<robot name="sila_hand">\n',
-        '  <material name="skin"><color rgba="0.93 0.76 0.64 1"/></material>\n',
-        '  <material name="nail"><color rgba="0.98 0.86 0.82 1"/></material>\n',
-        '  <material name="palm"><color rgba="0.88 0.70 0.58 1"/></material>\n',
-        '  <link name="palm">\n',
-        f'    <visual>\n      <origin xyz="0 0 {pz / 2:.5g}" rpy="0 0 0"/>\n'
-        f'      <geometry><box size="{px:.5g} {py:.5g} {pz:.5g}"/></geometry>\n'
-        f'      <material name="palm"/>\n    </visual>\n',
-        f'    <collision>\n      <origin xyz="0 0 {pz / 2:.5g}" rpy="0 0 0"/>\n'
-        f'      <geometry><box size="{px:.5g} {py:.5g} {pz:.5g}"/></geometry>\n    </collision>\n',
-        '    <inertial>\n      <origin xyz="0 0 0.0425" rpy="0 0 0"/>\n      <mass value="0.4"/>\n'
-        '      <inertia ixx="0.00026" ixy="0" ixz="0" iyy="0.00045" iyz="0" izz="0.00023"/>\n'
-        "    </inertial>\n",
-        "  </link>\n",
-    ]
-    for fg in finger_geometry():
-        parent = "palm"
-        origin_xyz, origin_rpy = fg.base_xyz, fg.base_rpy
-        for kind, segment, length in zip(JOINT_KINDS, ("proximal", "middle", "distal"), fg.lengths, strict=False):
-            link = f"{fg.name}_{segment}"
-            parts.append(_segment_link(link, length, fg.radius, "skin", segment == "distal"))
-            parts.append(
-                f'  <joint name="{fg.name}_{kind}" type="revolute">\n'
-                f'    <parent link="{parent}"/>\n    <child link="{link}"/>\n'
-                f'    <origin xyz="{_fmt(origin_xyz)}" rpy="{_fmt(origin_rpy)}"/>\n'
-                f'    <axis xyz="1 0 0"/>\n'
-                f'    <limit lower="{JOINT_LOWER:g}" upper="{JOINT_UPPER:g}" effort="100" velocity="20"/>\n'
-                f'    <dynamics damping="0" friction="0"/>\n'
-                f"  </joint>\n"
-            )
-            parent, origin_xyz, origin_rpy = link, (0.0, 0.0, length), (0.0, 0.0, 0.0)
-        tip = f"{fg.name}_tip"
-        parts.append(
-            f'  <link name="{tip}">\n'
-            f'    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
-            f'      <geometry><sphere radius="{fg.radius * 0.8:.5g}"/></geometry>\n'
-            f'      <material name="nail"/>\n    </visual>\n'
-            f'    <inertial>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n      <mass value="0.0001"/>\n'
-            f'      <inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/>\n'
-            f"    </inertial>\n  </link>\n"
-            f'  <joint name="{fg.name}_tip_joint" type="fixed">\n'
-            f'    <parent link="{parent}"/>\n    <child link="{tip}"/>\n'
-            f'    <origin xyz="0 0 {fg.lengths[2]:.5g}" rpy="0 0 0"/>\n  </joint>\n'
-        )
-    parts.append("</robot>\n")
-    return "".join(parts)
+    return paper15_spec().urdf()
 
 
-ASSET_DIR = Path(__file__).resolve().parent / "assets" / "sila_hand"
-URDF_PATH = ASSET_DIR / "sila_hand.urdf"
+ASSET_DIR = Path(__file__).resolve().parent / "hands" / "paper15"
+URDF_PATH = ASSET_DIR / "paper15.urdf"
 
 
 def write_urdf(path: Path = URDF_PATH) -> Path:

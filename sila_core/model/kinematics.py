@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sila_core.model.hand import JOINT_NAMES, SEGMENT_LINKS, TIP_LINKS, URDF_PATH
+from sila_core.model.hand import TIP_LINKS, URDF_PATH
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
 
 
 def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
@@ -82,10 +83,13 @@ class LinkPoses:
 
 
 class HandKinematics:
-    """Forward kinematics for the SiLa hand URDF (a tree of revolute and fixed joints)."""
+    """Forward kinematics of a hand model's URDF (a tree of revolute and fixed joints), in its
+    root link's frame: the palm on `paper15`, the elbow on hands with a wrist and forearm."""
 
-    def __init__(self, urdf_path: Path = URDF_PATH) -> None:
-        root = ET.parse(urdf_path).getroot()
+    def __init__(self, urdf: Path | None = None, hand: str = DEFAULT_HAND_MODEL) -> None:
+        spec = hand_model(hand)
+        urdf = urdf_path(hand) if urdf is None else urdf
+        root = ET.parse(urdf).getroot()
         specs: list[_JointSpec] = []
         for j in root.findall("joint"):
             origin = j.find("origin")
@@ -109,21 +113,29 @@ class HandKinematics:
         # URDF order is parent before child for this model; keep it (topological).
         self._specs = specs
         revolute = [s.name for s in specs if s.axis is not None]
-        if tuple(revolute) != JOINT_NAMES:
-            raise ValueError(f"{urdf_path}: revolute joints {revolute} do not match {JOINT_NAMES}")
-        self._angle_index = {name: i for i, name in enumerate(JOINT_NAMES)}
-        self.link_names: tuple[str, ...] = SEGMENT_LINKS + TIP_LINKS
+        if tuple(revolute) != spec.joint_names:
+            raise ValueError(f"{urdf}: revolute joints {revolute} do not match {spec.joint_names}")
+        self.hand = spec
+        self._root = spec.root
+        self._angle_index = {name: i for i, name in enumerate(spec.joint_names)}
+        self.link_names: tuple[str, ...] = spec.segment_links + spec.tip_links
+        self._landmark_links = [link for link, _ in spec.landmarks]
+        self._landmark_offsets = np.array([offset for _, offset in spec.landmarks], dtype=np.float64)
 
-    def forward(self, angles: np.ndarray) -> LinkPoses:
-        """Link frames (URDF link origins) in the palm frame for 15 joint angles."""
-        rot = {"palm": np.eye(3)}
-        pos = {"palm": np.zeros(3)}
+    def _frames(self, angles: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        rot = {self._root: np.eye(3)}
+        pos = {self._root: np.zeros(3)}
         for s in self._specs:
             r = rot[s.parent] @ s.rotation
             p = pos[s.parent] + rot[s.parent] @ s.translation
             if s.axis is not None:
                 r = r @ _axis_angle_matrix(s.axis, float(angles[self._angle_index[s.name]]))
             rot[s.child], pos[s.child] = r, p
+        return rot, pos
+
+    def forward(self, angles: np.ndarray) -> LinkPoses:
+        """Link frames (URDF link origins) in the root frame for the hand's joint angles."""
+        rot, pos = self._frames(angles)
         names = self.link_names
         return LinkPoses(
             names=names,
@@ -132,8 +144,14 @@ class HandKinematics:
         )
 
     def fingertips(self, angles: np.ndarray) -> np.ndarray:
-        """(5, 3) fingertip positions in the palm frame."""
-        return self.forward(angles).positions[len(SEGMENT_LINKS) :]
+        """(5, 3) fingertip positions in the root frame."""
+        return self.forward(angles).positions[-5:]
+
+    def landmarks(self, angles: np.ndarray) -> np.ndarray:
+        """(21, 3) MediaPipe Hands' landmarks (metres, root frame) of the hand at these angles."""
+        rot, pos = self._frames(angles)
+        return np.array([pos[link] + rot[link] @ off for link, off in zip(self._landmark_links,
+                                                                         self._landmark_offsets, strict=True)])
 
 
 class FingerChains:

@@ -22,7 +22,8 @@ import pybullet as p
 from scipy.optimize import minimize
 
 from sila_core.errors import ConfigError
-from sila_core.model.hand import FINGERS, JOINT_LOWER, JOINT_UPPER, NUM_JOINTS, SEGMENT_LINKS, never_touching_pairs
+from sila_core.model.hand import FINGERS, SEGMENT_LINKS
+from sila_core.model.hands import DEFAULT_HAND_MODEL
 from sila_core.sim.hand_sim import HandSim, SimConfig
 
 PALM = "palm"
@@ -65,23 +66,30 @@ class Projection:
 class ContactModel:
     """The hand's collision geometry: a `HandSim` of its own (self-collision on), never stepped."""
 
-    def __init__(self) -> None:
-        self._sim = HandSim(SimConfig(self_collision=True))
+    def __init__(self, hand: str = DEFAULT_HAND_MODEL) -> None:
+        self._sim = HandSim(SimConfig(self_collision=True), hand=hand)
         self._client, self._body = self._sim._client, self._sim.body
-        link_of = {PALM: -1, **dict(zip(HandSim.link_names, self._sim.link_indices, strict=True))}
-        self._index = {n: link_of[n] for n in LINKS}
+        spec = self._sim.hand
+        # The links with a contact shape: the palm and the finger segments (LINKS on paper15).
+        self.links: tuple[str, ...] = tuple(
+            name for name, link in spec.links_by_name.items()
+            if link.collides and link.shape in ("box", "segment")
+        )
+        links = self.links
+        self._index = {n: self._sim.link_index[n] for n in links}
+        self._lower, self._upper, self._n = np.array(spec.lower), np.array(spec.upper), spec.num_joints
         parent_of = {
             j: p.getJointInfo(self._body, j, physicsClientId=self._client)[16]
             for j in range(p.getNumJoints(self._body, physicsClientId=self._client))
         }
-        index = [self._index[n] for n in LINKS]
-        apart = set(never_touching_pairs())
+        index = [self._index[n] for n in links]
+        apart = set(spec.never_touching)
         self.pairs: tuple[tuple[str, str], ...] = tuple(
-            (LINKS[a], LINKS[b])
-            for a in range(len(LINKS))
-            for b in range(a + 1, len(LINKS))
+            (links[a], links[b])
+            for a in range(len(links))
+            for b in range(a + 1, len(links))
             if parent_of.get(index[b]) != index[a] and parent_of.get(index[a]) != index[b]
-            and (LINKS[a], LINKS[b]) not in apart
+            and (links[a], links[b]) not in apart and (links[b], links[a]) not in apart
         )
 
     def close(self) -> None:
@@ -128,13 +136,13 @@ class ContactModel:
         previous frame's result in a motion."""
         cfg = config or ProjectionConfig()
         q0 = np.asarray(angles, dtype=np.float64)
-        if q0.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q0)):
-            raise ConfigError(f"angles: expected {NUM_JOINTS} finite numbers, got shape {q0.shape}")
+        if q0.shape != (self._n,) or not np.all(np.isfinite(q0)):
+            raise ConfigError(f"angles: expected {self._n} finite numbers, got shape {q0.shape}")
         for pair in contacts:
             if pair not in self.pairs and pair[::-1] not in self.pairs:
-                raise ConfigError(f"contact {pair}: expected a pair of non-adjacent links of {', '.join(LINKS)}")
+                raise ConfigError(f"contact {pair}: expected a pair of non-adjacent links of {', '.join(self.links)}")
         contacts = tuple(pair if pair in self.pairs else pair[::-1] for pair in contacts)
-        q0 = np.clip(q0, JOINT_LOWER, JOINT_UPPER)
+        q0 = np.clip(q0, self._lower, self._upper)
         d0 = self.distances(q0, self.pairs)
         before = max(0.0, -float(d0.min()))
         kept = list(dict.fromkeys([*contacts, *(pr for v, pr in zip(d0, self.pairs, strict=True) if v < -cfg.tolerance)]))
@@ -149,7 +157,7 @@ class ContactModel:
         if not feasible(q0):
             # First with the contacts kept; if the hand cannot make them all, without them.
             for keep in (tuple(kept), ()):
-                q = q0 if start is None else np.clip(np.asarray(start, dtype=np.float64), JOINT_LOWER, JOINT_UPPER)
+                q = q0 if start is None else np.clip(np.asarray(start, dtype=np.float64), self._lower, self._upper)
                 pairs = list(watched) + [pr for pr in kept if pr not in keep]
                 for _ in range(cfg.max_rounds):
                     q, solved = self._solve(q0, q, keep, tuple(pairs), cfg)
@@ -188,8 +196,8 @@ class ContactModel:
 
         def g_jac(q: np.ndarray) -> np.ndarray:
             cols = []
-            for i in range(NUM_JOINTS):
-                e = np.zeros(NUM_JOINTS)
+            for i in range(self._n):
+                e = np.zeros(self._n)
                 e[i] = step
                 cols.append((g(q + e) - g(q - e)) / (2 * step))
             return np.stack(cols, axis=1)
@@ -198,12 +206,12 @@ class ContactModel:
             lambda q: 0.5 * float(np.sum((q - q0) ** 2)),
             start,
             jac=lambda q: q - q0,
-            bounds=[(JOINT_LOWER, JOINT_UPPER)] * NUM_JOINTS,
+            bounds=list(zip(self._lower, self._upper, strict=True)),
             constraints=[{"type": "ineq", "fun": g, "jac": g_jac}],
             method="SLSQP",
             options={"maxiter": 100, "ftol": 1e-12},
         )
-        return np.clip(result.x, JOINT_LOWER, JOINT_UPPER), bool(result.success)
+        return np.clip(result.x, self._lower, self._upper), bool(result.success)
 
 
 def project_frames(angles: np.ndarray, config: ProjectionConfig | None = None) -> tuple[np.ndarray, np.ndarray]:

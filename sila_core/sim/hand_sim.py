@@ -17,16 +17,8 @@ import numpy as np
 import pybullet as p
 
 from sila_core.errors import ConfigError
-from sila_core.model.hand import (
-    JOINT_LOWER,
-    JOINT_NAMES,
-    JOINT_UPPER,
-    NUM_JOINTS,
-    SEGMENT_LINKS,
-    TIP_LINKS,
-    URDF_PATH,
-    never_touching_pairs,
-)
+from sila_core.model.hand import SEGMENT_LINKS, TIP_LINKS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
 from sila_core.sim.pybullet_capi import CControl
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
@@ -70,48 +62,56 @@ class SimConfig:
 class HandState:
     """What the simulator reads each control step (palm frame; the palm is fixed at the origin)."""
 
-    angles: np.ndarray  # (15,)
-    velocities: np.ndarray  # (15,)
-    link_positions: np.ndarray  # (20, 3): 15 segment links then 5 fingertips
-    link_quaternions: np.ndarray  # (20, 4) xyzw
+    angles: np.ndarray  # (n,) the hand's joints; 15 on paper15
+    velocities: np.ndarray  # (n,)
+    link_positions: np.ndarray  # (L, 3): the segment links then 5 fingertips (20 on paper15)
+    link_quaternions: np.ndarray  # (L, 4) xyzw
 
     @property
     def fingertips(self) -> np.ndarray:
-        return self.link_positions[len(SEGMENT_LINKS) :]
+        return self.link_positions[-5:]
 
 
 class HandSim:
-    """One PyBullet DIRECT client per instance, so several sims in one process never interfere."""
+    """One PyBullet DIRECT client per instance, so several sims in one process never interfere.
 
-    link_names: tuple[str, ...] = SEGMENT_LINKS + TIP_LINKS
+    `hand` names the hand model (`sila_core.model.hands`); its revolute joints, in the spec's
+    order, are the joint vector of `reset`, `step` and `joint_state`."""
 
-    def __init__(self, config: SimConfig | None = None) -> None:
+    link_names: tuple[str, ...] = SEGMENT_LINKS + TIP_LINKS  # paper15's; an instance has its hand's
+
+    def __init__(self, config: SimConfig | None = None, hand: str = DEFAULT_HAND_MODEL) -> None:
         self.config = config or SimConfig()
+        self.hand = spec = hand_model(hand)
+        self.link_names = spec.segment_links + spec.tip_links
+        n = self.num_joints = spec.num_joints
+        self._lower, self._upper = np.array(spec.lower), np.array(spec.upper)
         self._client = p.connect(p.DIRECT)
         c = self._client
         p.setTimeStep(self.config.time_step, physicsClientId=c)
         p.setGravity(0, 0, self.config.gravity, physicsClientId=c)
         flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT if self.config.self_collision else 0
-        self.body = p.loadURDF(str(URDF_PATH), useFixedBase=True, flags=flags, physicsClientId=c)
+        self.body = p.loadURDF(str(urdf_path(hand)), useFixedBase=True, flags=flags, physicsClientId=c)
         by_name = {}
         link_by_name = {}
         for i in range(p.getNumJoints(self.body, physicsClientId=c)):
             info = p.getJointInfo(self.body, i, physicsClientId=c)
             by_name[info[1].decode()] = i
             link_by_name[info[12].decode()] = i
-        self.joint_indices = [by_name[n] for n in JOINT_NAMES]
+        self.joint_indices = [by_name[name] for name in spec.joint_names]
+        self.link_index: dict[str, int] = {spec.root: -1, **link_by_name}  # PyBullet's link index by name
         if self.config.self_collision:
-            for a, b in never_touching_pairs():  # about 6% of a step: half the pairs, never in contact
+            for a, b in spec.never_touching:  # about 6% of a step: half the pairs, never in contact
                 p.setCollisionFilterPair(self.body, self.body, link_by_name[a], link_by_name[b], 0, physicsClientId=c)
         self.link_indices = [link_by_name[n] for n in self.link_names]
         # Disable PyBullet's default velocity motors so only our controller acts.
         p.setJointMotorControlArray(
-            self.body, self.joint_indices, p.VELOCITY_CONTROL, forces=[0.0] * NUM_JOINTS, physicsClientId=c
+            self.body, self.joint_indices, p.VELOCITY_CONTROL, forces=[0.0] * n, physicsClientId=c
         )
-        self._kp = [self.config.kp] * NUM_JOINTS
-        self._kd = [self.config.kd] * NUM_JOINTS
-        self._forces = [self.config.max_force] * NUM_JOINTS
-        self._zeros = [0.0] * NUM_JOINTS
+        self._kp = [self.config.kp] * n
+        self._kd = [self.config.kd] * n
+        self._forces = [self.config.max_force] * n
+        self._zeros = [0.0] * n
         self._substeps, self._control_dt = self.config.substeps, self.config.control_dt  # read every step
         # The same calls made from compiled code (sila_core.sim.pybullet_capi); None: pybullet's Python calls.
         self._c = CControl.bind(c, self.body, self.joint_indices, self.config.kp, self.config.kd,
@@ -153,27 +153,29 @@ class HandSim:
 
     # ---- state ----------------------------------------------------------------------
     def reset(self, angles: np.ndarray, velocities: np.ndarray | None = None, time: float = 0.0) -> None:
-        vel = np.zeros(NUM_JOINTS) if velocities is None else velocities
+        vel = np.zeros(self.num_joints) if velocities is None else velocities
         for k, j in enumerate(self.joint_indices):
             p.resetJointState(self.body, j, float(angles[k]), float(vel[k]), physicsClientId=self._client)
         self.time = time
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         if self._c is not None:
-            out = np.empty(2 * NUM_JOINTS)
+            n = self.num_joints
+            out = np.empty(2 * n)
             self._c.read_into(out)
-            return out[:NUM_JOINTS], out[NUM_JOINTS:]
+            return out[:n], out[n:]
         states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
         return np.array(list(map(_POSITION, states))), np.array(list(map(_VELOCITY, states)))
 
     def read_joint_state_into(self, out: np.ndarray, offset: int = 0) -> None:
-        """Angles into out[offset:offset + 15], velocities into the next 15 (no new arrays)."""
+        """Angles into out[offset:offset + n], velocities into the next n (no new arrays)."""
         if self._c is not None:
             self._c.read_into(out, offset)
             return
         states = p.getJointStates(self.body, self.joint_indices, physicsClientId=self._client)
-        out[offset : offset + NUM_JOINTS] = list(map(_POSITION, states))
-        out[offset + NUM_JOINTS : offset + 2 * NUM_JOINTS] = list(map(_VELOCITY, states))
+        n = self.num_joints
+        out[offset : offset + n] = list(map(_POSITION, states))
+        out[offset + n : offset + 2 * n] = list(map(_VELOCITY, states))
 
     def state(self) -> HandState:
         q, qd = self.joint_state()
@@ -205,7 +207,7 @@ class HandSim:
     # ---- control --------------------------------------------------------------------
     def step(self, targets: np.ndarray, target_velocities: np.ndarray | None = None) -> None:
         """One control step: hold PD targets (clipped to the limits) for `substeps` physics steps."""
-        tgt = np.minimum(np.maximum(targets, JOINT_LOWER), JOINT_UPPER)  # faster than np.clip
+        tgt = np.minimum(np.maximum(targets, self._lower), self._upper)  # faster than np.clip
         self.step_clipped(tgt, target_velocities)
 
     def step_clipped(self, targets: np.ndarray | list[float], target_velocities: np.ndarray | None = None) -> None:
