@@ -57,7 +57,7 @@ def index_crosses_middle(name: str) -> bool:
 
 def bare_steps_per_second(name: str, seconds: float) -> float:
     spec = hand_model(name)
-    with HandSim(SimConfig(self_collision=True), hand=name) as sim:
+    with HandSim(SimConfig(self_collision=True, hand_model=name)) as sim:
         rest = np.array(spec.default)
         sim.reset(rest)
         sim.step(rest)  # engage the PD motors at the rest pose

@@ -127,13 +127,13 @@ def _stored_train_configs(folder: Path) -> dict[str, dict[str, Any]] | None:
 def check_train_configs(folder: Path, configs: dict[str, dict[str, Any]]) -> None:
     """Refuse to resume when a preset now resolves to other values than the folder's trials ran with.
 
-    Only the keys the folder recorded are compared: a TrainConfig field added since keeps, by its
-    default, the behaviour the trials had."""
+    Only the keys the folder recorded are compared, at every depth: a field added since keeps, by
+    its default, the behaviour the trials had."""
     stored = _stored_train_configs(folder)
     for where, old in (stored or {}).items():
         if where not in configs:
             continue
-        new = {k: configs[where].get(k) for k in old}
+        new = _restricted(configs[where], old)
         if new != old:
             key = _first_difference(old, new)
             old_v, new_v = _lookup(old, key), _lookup(new, key)
@@ -142,6 +142,12 @@ def check_train_configs(folder: Path, configs: dict[str, dict[str, Any]]) -> Non
                 f"sweep's trials ran with {key}={old_v!r}; expected the same training config to resume; "
                 "rename the sweep or remove the folder"
             )
+
+
+def _restricted(new: dict[str, Any], old: dict[str, Any]) -> dict[str, Any]:
+    """`new` with only the keys `old` has, at every depth."""
+    return {k: _restricted(new[k], v) if isinstance(v, dict) and isinstance(new.get(k), dict) else new.get(k)
+            for k, v in old.items()}
 
 
 def _lookup(d: dict[str, Any], dotted: str) -> Any:

@@ -72,7 +72,7 @@ def test_forward_kinematics_and_landmarks_are_the_simulators(name: str) -> None:
     spec = hand_model(name)
     kin = HandKinematics(hand=name)
     lower, upper = np.array(spec.lower), np.array(spec.upper)
-    with HandSim(SimConfig(self_collision=False), hand=name) as sim:
+    with HandSim(SimConfig(self_collision=False, hand_model=name)) as sim:
         for _ in range(5):
             q = rng.uniform(lower, upper)
             sim.reset(q)
@@ -94,7 +94,7 @@ def test_every_hand_simulates_under_pd_within_its_limits(name: str) -> None:
     rng = np.random.default_rng(3)
     # Without contact: random targets drive fingers into each other, and a contact can push a
     # joint past its limit (tests/test_self_collision.py covers contact).
-    with HandSim(SimConfig(self_collision=False), hand=name) as sim:
+    with HandSim(SimConfig(self_collision=False, hand_model=name)) as sim:
         assert sim.num_joints == spec.num_joints and sim.uses_c_calls in (True, False)
         q = np.array(spec.default)
         sim.reset(q)
@@ -115,7 +115,7 @@ def test_every_hand_simulates_under_pd_within_its_limits(name: str) -> None:
 @pytest.mark.parametrize("name", HAND_MODELS)
 def test_every_hand_holds_its_rest_pose_with_contact_on(name: str) -> None:
     spec = hand_model(name)
-    with HandSim(SimConfig(self_collision=True), hand=name) as sim:
+    with HandSim(SimConfig(self_collision=True, hand_model=name)) as sim:
         sim.reset(np.array(spec.default))
         for _ in range(480):
             sim.step(np.array(spec.default))

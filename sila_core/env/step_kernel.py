@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from sila_core.model.kinematics import FingerChains
+from sila_core.model.kinematics import FingerChains, HandKinematics
 from sila_core.sim.pybullet_capi import CControl, check_status, control_kernel, read_kernel
 
 
@@ -69,9 +69,22 @@ def _reward_obs(  # noqa: ANN202, PLR0913
 ):  # noqa: ANN001
     _fk_into(q, base_t, col_y, col_z, lengths, qb, qbi, positions, quats)
     _fk_into(ref_pose, base_t, col_y, col_z, lengths, qb, qbi, ref_positions, no_quats)
+    return _terms_obs(q, qd, ref_pose, ref_vel, phase, scales, weights, root_error, max_obs_velocity, positions, quats,
+                      ref_positions, errors, values, obs, quats.shape[0] - 5)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _terms_obs(  # noqa: ANN202, PLR0913
+    q, qd, ref_pose, ref_vel, phase, scales, weights, root_error, max_obs_velocity, positions, quats, ref_positions,
+    errors, values, obs, n_segments,
+):  # noqa: ANN001
+    """The reward terms and the observation from the joints and the link poses (any hand: n joints,
+    positions (L, 3) of its segment links then its 5 fingertips, quats of the first n_segments)."""
+    n = q.shape[0]
+    n_links = positions.shape[0]
     e_pose = 0.0
     e_vel = 0.0
-    for j in range(15):
+    for j in range(n):
         # Rotation angle of q_sim * q_ref^-1 for rotations about the same axis: w = cos(delta / 2).
         w = abs(math.cos(0.5 * (q[j] - ref_pose[j])))
         a = 2.0 * math.acos(min(w, 1.0))
@@ -79,7 +92,7 @@ def _reward_obs(  # noqa: ANN202, PLR0913
         dv = ref_vel[j] - qd[j]
         e_vel += dv * dv
     e_tip = 0.0
-    for f in range(15, 20):
+    for f in range(n_links - 5, n_links):
         for d in range(3):
             dp = ref_positions[f, d] - positions[f, d]
             e_tip += dp * dp
@@ -90,16 +103,93 @@ def _reward_obs(  # noqa: ANN202, PLR0913
         total += weights[t] * values[t]
     # Observation layout: see sila_core.env.
     obs[0] = phase
-    for j in range(15):
+    for j in range(n):
         obs[1 + j] = q[j]
-        obs[16 + j] = min(max(qd[j], -max_obs_velocity), max_obs_velocity)
-    for i in range(20):
+        obs[1 + n + j] = min(max(qd[j], -max_obs_velocity), max_obs_velocity)
+    o = 1 + 2 * n
+    for i in range(n_links):
         for d in range(3):
-            obs[31 + 3 * i + d] = positions[i, d]
-    for i in range(15):
+            obs[o + 3 * i + d] = positions[i, d]
+    o += 3 * n_links
+    for i in range(n_segments):
         for d in range(4):
-            obs[91 + 4 * i + d] = quats[i, d]
+            obs[o + 4 * i + d] = quats[i, d]
     return total
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _tree_fk_into(angles, tree, frames, positions, quats):  # noqa: ANN001, ANN202
+    """Forward kinematics of any hand (a tree of revolute and fixed joints, `TreeChains`): each
+    link's frame from its parent's, its origin and its joint's rotation (Rodrigues); then the
+    reported links' positions and, where quats has rows, their orientations (xyzw, w >= 0).
+
+    tree[k]: parent row (-1: the root), origin rotation (9), origin translation (3), axis (3),
+    joint index (-1: fixed), reported-link row (-1: none). frames[k]: rotation (9), position (3)."""
+    want_quats = quats.shape[0] > 0
+    for k in range(tree.shape[0]):
+        par = int(tree[k, 0])
+        r = np.empty(9)
+        if par < 0:
+            for a in range(9):
+                r[a] = tree[k, 1 + a]
+            for a in range(3):
+                frames[k, 9 + a] = tree[k, 10 + a]
+        else:
+            for a in range(3):
+                for b in range(3):
+                    acc = 0.0
+                    for c in range(3):
+                        acc += frames[par, 3 * a + c] * tree[k, 1 + 3 * c + b]
+                    r[3 * a + b] = acc
+            for a in range(3):
+                acc = frames[par, 9 + a]
+                for c in range(3):
+                    acc += frames[par, 3 * a + c] * tree[k, 10 + c]
+                frames[k, 9 + a] = acc
+        j = int(tree[k, 16])
+        if j >= 0:
+            x, y, z = tree[k, 13], tree[k, 14], tree[k, 15]
+            cth, sth = math.cos(angles[j]), math.sin(angles[j])
+            C = 1.0 - cth
+            m = (cth + x * x * C, x * y * C - z * sth, x * z * C + y * sth,
+                 y * x * C + z * sth, cth + y * y * C, y * z * C - x * sth,
+                 z * x * C - y * sth, z * y * C + x * sth, cth + z * z * C)
+            for a in range(3):
+                for b in range(3):
+                    acc = 0.0
+                    for c in range(3):
+                        acc += r[3 * a + c] * m[3 * c + b]
+                    frames[k, 3 * a + b] = acc
+        else:
+            for a in range(9):
+                frames[k, a] = r[a]
+        row = int(tree[k, 17])
+        if row >= 0:
+            for a in range(3):
+                positions[row, a] = frames[k, 9 + a]
+            if want_quats:
+                _quat_into(frames[k], quats[row])
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _quat_into(f, out):  # noqa: ANN001, ANN202
+    """sila_core.model.kinematics.matrix_to_quat_xyzw of the row-major rotation f[0:9]."""
+    tr = f[0] + f[4] + f[8]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        x, y, z, w = (f[7] - f[5]) / s, (f[2] - f[6]) / s, (f[3] - f[1]) / s, 0.25 * s
+    elif f[0] > f[4] and f[0] > f[8]:
+        s = math.sqrt(1.0 + f[0] - f[4] - f[8]) * 2
+        x, y, z, w = 0.25 * s, (f[1] + f[3]) / s, (f[2] + f[6]) / s, (f[7] - f[5]) / s
+    elif f[4] > f[8]:
+        s = math.sqrt(1.0 + f[4] - f[0] - f[8]) * 2
+        x, y, z, w = (f[1] + f[3]) / s, 0.25 * s, (f[5] + f[7]) / s, (f[2] - f[6]) / s
+    else:
+        s = math.sqrt(1.0 + f[8] - f[0] - f[4]) * 2
+        x, y, z, w = (f[2] + f[6]) / s, (f[5] + f[7]) / s, 0.25 * s, (f[3] - f[1]) / s
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    sign = 1.0 if w >= 0 else -1.0
+    out[0], out[1], out[2], out[3] = sign * x / norm, sign * y / norm, sign * z / norm, sign * w / norm
 
 
 class StepKernel:
@@ -132,18 +222,24 @@ class StepKernel:
 
 
 # ---- the env's fused step ------------------------------------------------------------
-# Layout of EnvKernels.work (float64): name -> (offset, size).
-_WORK_FIELDS = (("q", 15), ("qd", 15), ("ref_pose", 15), ("ref_vel", 15), ("next_target", 15), ("next_pose", 15),
-                ("next_vel", 15), ("positions", 60), ("quats", 80), ("ref_positions", 60), ("errors", 4),
-                ("values", 4), ("targets", 15), ("clipped", 15))
-WORK_SLICES: dict[str, slice] = {}
-_o = 0
-for _name, _n in _WORK_FIELDS:
-    WORK_SLICES[_name] = slice(_o, _o + _n)
-    _o += _n
-WORK_SIZE = _o
-Q, QD, REF_POSE, REF_VEL, NEXT_TARGET, NEXT_POSE, NEXT_VEL, POSITIONS, QUATS, REF_POSITIONS, ERRORS, VALUES, TARGETS, CLIPPED = (
-    WORK_SLICES[n].start for n, _ in _WORK_FIELDS)
+# Layout of EnvKernels.work (float64) for a hand of n joints and L reported links (its segment
+# links then its 5 fingertips): name -> (offset, size). The joint blocks come first, so a
+# kernel finds them from n alone.
+def work_layout(n: int, n_links: int) -> dict[str, slice]:
+    fields = (("q", n), ("qd", n), ("ref_pose", n), ("ref_vel", n), ("next_target", n), ("next_pose", n),
+              ("next_vel", n), ("targets", n), ("clipped", n), ("positions", 3 * n_links), ("quats", 4 * n_links),
+              ("ref_positions", 3 * n_links), ("errors", 4), ("values", 4))
+    out, o = {}, 0
+    for name, size in fields:
+        out[name] = slice(o, o + size)
+        o += size
+    return out
+
+
+# paper15's layout (15 joints, 20 links), and the offsets every hand shares.
+WORK_SLICES: dict[str, slice] = work_layout(15, 20)
+WORK_SIZE = WORK_SLICES["values"].stop
+Q = 0
 # Action modes of env_targets.
 ABSOLUTE, RESIDUAL_CLIP, RESIDUAL_SYMMETRIC = 0, 1, 2
 
@@ -163,118 +259,177 @@ def _segment(n_frames, frame_duration, duration, loop, t):  # noqa: ANN001, ANN2
 
 
 @njit(cache=True, fastmath=False)
-def env_measure(work, obs, angles, chain, params, frame_duration, duration, loop, t, t_next):  # noqa: ANN001, ANN201, PLR0913
-    """After a physics step (work[Q], work[QD] read from the sim): the reference at t
+def env_measure(work, obs, angles, chain, tree, frames, params, frame_duration, duration, loop, t, t_next):  # noqa: ANN001, ANN201, PLR0913
+    """After a physics step (work's q and qd read from the sim): the reference at t
     (ReferenceMotion.sample), the reward and the observation, and the reference at t_next:
     the retargeting target (ReferenceMotion.pose) and pose/velocity (ReferenceMotion.sample).
-    `chain` and `params`: EnvKernels' packed constants (few arguments: each costs ~0.3 us)."""
-    n = angles.shape[0]
-    i, a = _segment(n, frame_duration, duration, loop, t)
+    `chain`: the planar finger chains of `paper15` (FingerChains), or `tree` and its `frames`
+    buffer for any other hand (TreeChains; an empty chain or tree says which). `params`: the
+    reward's scales and weights, the root error, the velocity clip, the number of reported links."""
+    n_frames, n = angles.shape[0], angles.shape[1]
+    ref_pose, ref_vel, next_target, next_pose, next_vel = 2 * n, 3 * n, 4 * n, 5 * n, 6 * n
+    i, a = _segment(n_frames, frame_duration, duration, loop, t)
     zero_vel = not loop and (t < 0 or t >= duration)
-    for j in range(15):
+    for j in range(n):
         lo, hi = angles[i, j], angles[i + 1, j]
-        work[REF_POSE + j] = lo + a * (hi - lo)
-        work[REF_VEL + j] = 0.0 if zero_vel else (hi - lo) / frame_duration
-    i, a = _segment(n, frame_duration, duration, loop, t_next)
+        work[ref_pose + j] = lo + a * (hi - lo)
+        work[ref_vel + j] = 0.0 if zero_vel else (hi - lo) / frame_duration
+    i, a = _segment(n_frames, frame_duration, duration, loop, t_next)
     zero_vel = not loop and (t_next < 0 or t_next >= duration)
-    for j in range(15):
+    for j in range(n):
         lo, hi = angles[i, j], angles[i + 1, j]
-        work[NEXT_TARGET + j] = (1.0 - a) * lo + a * hi
-        work[NEXT_POSE + j] = lo + a * (hi - lo)
-        work[NEXT_VEL + j] = 0.0 if zero_vel else (hi - lo) / frame_duration
+        work[next_target + j] = (1.0 - a) * lo + a * hi
+        work[next_pose + j] = lo + a * (hi - lo)
+        work[next_vel + j] = 0.0 if zero_vel else (hi - lo) / frame_duration
     if loop:
         phase = np.fmod(t, duration) / duration
         if phase < 0:
             phase += 1.0
     else:
         phase = min(max(t / duration, 0.0), 1.0)
-    return _reward_obs(
-        work[Q:Q + 15], work[QD:QD + 15], work[REF_POSE:REF_POSE + 15], work[REF_VEL:REF_VEL + 15], phase,
-        chain[:, 0:3], chain[:, 3:6], chain[:, 6:9], chain[:, 9:12], chain[:, 12:16], chain[:, 16:20],
-        params[0:4], params[4:8], params[8], params[9],
-        work[POSITIONS:POSITIONS + 60].reshape(20, 3), work[QUATS:QUATS + 80].reshape(20, 4),
-        work[REF_POSITIONS:REF_POSITIONS + 60].reshape(20, 3), work[0:0].reshape(0, 4), work[ERRORS:ERRORS + 4],
-        work[VALUES:VALUES + 4], obs,
-    )
+    nl = int(params[10])
+    pos, quat = 9 * n, 9 * n + 3 * nl
+    ref_pos, err = quat + 4 * nl, quat + 7 * nl
+    positions = work[pos:pos + 3 * nl].reshape(nl, 3)
+    quats = work[quat:quat + 4 * nl].reshape(nl, 4)
+    ref_positions = work[ref_pos:ref_pos + 3 * nl].reshape(nl, 3)
+    if tree.shape[0] == 0:
+        return _reward_obs(
+            work[0:n], work[n:2 * n], work[ref_pose:ref_pose + n], work[ref_vel:ref_vel + n], phase,
+            chain[:, 0:3], chain[:, 3:6], chain[:, 6:9], chain[:, 9:12], chain[:, 12:16], chain[:, 16:20],
+            params[0:4], params[4:8], params[8], params[9], positions, quats, ref_positions, work[0:0].reshape(0, 4),
+            work[err:err + 4], work[err + 4:err + 8], obs,
+        )
+    _tree_fk_into(work[0:n], tree, frames, positions, quats)
+    _tree_fk_into(work[ref_pose:ref_pose + n], tree, frames, ref_positions, work[0:0].reshape(0, 4))
+    return _terms_obs(work[0:n], work[n:2 * n], work[ref_pose:ref_pose + n], work[ref_vel:ref_vel + n], phase,
+                      params[0:4], params[4:8], params[8], params[9], positions, quats, ref_positions,
+                      work[err:err + 4], work[err + 4:err + 8], obs, nl - 5)
 
 
 @njit(cache=True, fastmath=False)
 def env_targets(action, reference, q, work, mode, feedback_gain, residual_scale, lower, upper):  # noqa: ANN001, ANN201
-    """ImitationEnv.action_to_targets into work[TARGETS], and those clipped to the joint limits
-    (what HandSim.step applies) into work[CLIPPED]. `reference`: the retargeting target."""
-    for j in range(15):
+    """ImitationEnv.action_to_targets into work's targets, and those clipped to the joint limits
+    (what HandSim.step applies) into its clipped block. `reference`: the retargeting target;
+    `lower`, `upper`: each joint's limits."""
+    n = action.shape[0]
+    targets, clipped = 7 * n, 8 * n
+    for j in range(n):
         a = min(max(float(action[j]), -1.0), 1.0)
+        lo, hi = lower[j], upper[j]
         if mode == ABSOLUTE:
-            target = a + 1.0
+            # The paper's PD target = action + 1 on [0, 2]: the middle of the range plus half its width.
+            half = 0.5 * (hi - lo)
+            target = a * half + (lo + half)
         else:
             ref = reference[j]
             if feedback_gain != 0.0:
                 ref = ref + feedback_gain * (ref - q[j])
-                ref = min(max(ref, lower), upper)
+                ref = min(max(ref, lo), hi)
             if mode == RESIDUAL_SYMMETRIC:
-                width = min(residual_scale, min(ref - lower, upper - ref))
+                width = min(residual_scale, min(ref - lo, hi - ref))
                 target = ref + max(width, 0.0) * a
             else:
-                target = min(max(ref + residual_scale * a, lower), upper)
-        work[TARGETS + j] = target
-        work[CLIPPED + j] = min(max(target, lower), upper)
+                target = min(max(ref + residual_scale * a, lo), hi)
+        work[targets + j] = target
+        work[clipped + j] = min(max(target, lo), hi)
 
 
 @njit(cache=True, fastmath=False)
-def env_step_c(fn, ints, indices, gains, zeros, sensor, action, work, obs, angles, chain, params, consts, t, t_next):  # noqa: ANN001, ANN201, PLR0913
+def env_step_c(fn, ints, indices, gains, zeros, sensor, action, work, obs, angles, chain, tree, frames, params, consts,  # noqa: ANN001, ANN201, PLR0913
+               t, t_next):
     """ImitationEnv.step through PyBullet's C API (sila_core.sim.pybullet_capi) in one call: env_targets
-    from the reference in work[NEXT_TARGET], the control step, the joint read, then env_measure at
-    t (the sim time after the step). `consts`: the target mode, feedback gain, residual scale,
-    joint limits, then the motion's frame duration, duration and loop flag. Returns (status, reward):
-    status 0, or PyBullet's unexpected answer (the reward is then meaningless)."""
-    env_targets(action, work[NEXT_TARGET:NEXT_TARGET + 15], work[Q:Q + 15], work, int(consts[0]), consts[1], consts[2],
-                consts[3], consts[4])
-    status = control_kernel(fn, ints, indices, gains, work[CLIPPED:CLIPPED + 15], zeros)
+    from the reference in work's next_target, the control step, the joint read, then env_measure at
+    t (the sim time after the step). `consts`: the target mode, feedback gain, residual scale, the
+    motion's frame duration, duration and loop flag, then each joint's lower and upper limit.
+    Returns (status, reward): status 0, or PyBullet's unexpected answer (the reward is then meaningless)."""
+    n = action.shape[0]
+    env_targets(action, work[4 * n:5 * n], work[0:n], work, int(consts[0]), consts[1], consts[2],
+                consts[6:6 + n], consts[6 + n:6 + 2 * n])
+    status = control_kernel(fn, ints, indices, gains, work[8 * n:9 * n], zeros)
     if status == 0:
         status = read_kernel(fn, ints, indices, sensor, work, Q)
     if status != 0:
         return status, 0.0
-    return 0, env_measure(work, obs, angles, chain, params, consts[5], consts[6], consts[7] != 0.0, t, t_next)
+    return 0, env_measure(work, obs, angles, chain, tree, frames, params, consts[3], consts[4], consts[5] != 0.0,
+                          t, t_next)
 
 
 @njit(cache=True, fastmath=False)
 def tracking_features(obs, next_pose, next_vel, out):  # noqa: ANN001, ANN201
     """sila_core.learning.features' "tracking" inputs: the phase, the (clipped) velocities, the
     reference pose at the next control time minus the observed angles, the reference velocity."""
+    n = next_pose.shape[0]
     out[0] = obs[0]
-    for j in range(15):
-        out[1 + j] = obs[16 + j]
-        out[16 + j] = np.float32(next_pose[j] - np.float64(obs[1 + j]))
-        out[31 + j] = np.float32(next_vel[j])
+    for j in range(n):
+        out[1 + j] = obs[1 + n + j]
+        out[1 + n + j] = np.float32(next_pose[j] - np.float64(obs[1 + j]))
+        out[1 + 2 * n + j] = np.float32(next_vel[j])
+
+
+class TreeChains:
+    """Any hand's kinematic tree as the rows `_tree_fk_into` reads, from its URDF (the numbers the
+    simulator loads): per link in parent-before-child order, its parent row, origin, axis, joint
+    index and, for the links the env reports (segment links then fingertips), their row."""
+
+    def __init__(self, kinematics: HandKinematics) -> None:
+        specs = kinematics._specs
+        row_of = {name: k for k, name in enumerate(kinematics.link_names)}
+        order = {s.child: k for k, s in enumerate(specs)}
+        joint_of = {name: j for j, name in enumerate(kinematics.hand.joint_names)}
+        rows = []
+        for s in specs:
+            rows.append([
+                order.get(s.parent, -1), *s.rotation.reshape(9), *s.translation,
+                *(s.axis if s.axis is not None else (0.0, 0.0, 0.0)),
+                joint_of[s.name] if s.axis is not None else -1, row_of.get(s.child, -1),
+            ])
+        self.tree = np.ascontiguousarray(rows, dtype=np.float64)
+        self.n_links = len(kinematics.link_names)
 
 
 class EnvKernels:
-    """The env's work array and the constants of its two per-step calls."""
+    """The env's work array and the constants of its two per-step calls, for one hand: `paper15`
+    through its planar finger chains (FingerChains), any other through its tree (TreeChains)."""
 
-    def __init__(self, chains: FingerChains, scales: np.ndarray, weights: np.ndarray,
+    def __init__(self, kinematics: HandKinematics, scales: np.ndarray, weights: np.ndarray,
                  root_error: float, max_obs_velocity: float) -> None:
-        c = chains
-        self.work = np.zeros(WORK_SIZE)
-        self._chain = np.ascontiguousarray(np.concatenate(
-            [c.base_translation, c.col_y, c.col_z, c.lengths, c.base_quat, c.base_quat_times_x], axis=1), dtype=np.float64)
+        n, n_links = kinematics.hand.num_joints, len(kinematics.link_names)
+        self.slices = work_layout(n, n_links)
+        self.work = np.zeros(self.slices["values"].stop)
+        try:
+            c = FingerChains(hand=kinematics.hand.name)
+        except ValueError:  # not planar chains: the general tree
+            self._chain = np.zeros((0, 20))
+            tree = TreeChains(kinematics)
+            self._tree = tree.tree
+            self._frames = np.zeros((tree.tree.shape[0], 12))
+        else:
+            self._chain = np.ascontiguousarray(np.concatenate(
+                [c.base_translation, c.col_y, c.col_z, c.lengths, c.base_quat, c.base_quat_times_x], axis=1),
+                dtype=np.float64)
+            self._tree = np.zeros((0, 18))
+            self._frames = np.zeros((0, 12))
+        self.obs_size = 1 + 2 * n + 3 * n_links + 4 * (n_links - 5)
         self._params = np.concatenate([np.asarray(scales, dtype=np.float64), np.asarray(weights, dtype=np.float64),
-                                       [float(root_error), float(max_obs_velocity)]])
+                                       [float(root_error), float(max_obs_velocity), float(n_links)]])
 
     def view(self, name: str) -> np.ndarray:
-        return self.work[WORK_SLICES[name]]
+        return self.work[self.slices[name]]
 
     def step_c(self, c: CControl, action: np.ndarray, consts: np.ndarray, angles: np.ndarray, t: float,
                t_next: float) -> tuple[float, np.ndarray]:
         """(reward, observation) after one control step through `c`; see env_step_c."""
-        obs = np.empty(151, dtype=np.float32)
+        obs = np.empty(self.obs_size, dtype=np.float32)
         status, total = env_step_c(c.fn, c.ints, c.indices, c.gains, c.zeros, c.sensor, action, self.work, obs, angles,
-                                   self._chain, self._params, consts, t, t_next)
+                                   self._chain, self._tree, self._frames, self._params, consts, t, t_next)
         check_status(status)
         return total, obs
 
     def measure(self, angles: np.ndarray, frame_duration: float, duration: float, loop: bool,
                 t: float, t_next: float) -> tuple[float, np.ndarray]:
-        """(reward, observation) for work[Q], work[QD] at time t; see env_measure."""
-        obs = np.empty(151, dtype=np.float32)
-        total = env_measure(self.work, obs, angles, self._chain, self._params, frame_duration, duration, loop, t, t_next)
+        """(reward, observation) for work's q and qd at time t; see env_measure."""
+        obs = np.empty(self.obs_size, dtype=np.float32)
+        total = env_measure(self.work, obs, angles, self._chain, self._tree, self._frames, self._params,
+                            frame_duration, duration, loop, t, t_next)
         return total, obs

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sila_core.model.hand import TIP_LINKS, URDF_PATH
+from sila_core.model.hand import TIP_LINKS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
 
 
@@ -165,16 +165,20 @@ class FingerChains:
     is tested against.
     """
 
-    def __init__(self, urdf_path: Path = URDF_PATH) -> None:
-        generic = HandKinematics(urdf_path)
+    def __init__(self, urdf_path: Path | None = None, hand: str = DEFAULT_HAND_MODEL) -> None:
+        generic = HandKinematics(urdf_path, hand=hand)
         specs = {s.child: s for s in generic._specs}
         fingers = [n.split("_")[0] for n in TIP_LINKS]
+        if generic.hand.joint_names != tuple(f"{f}_{k}" for f in fingers for k in ("mcp", "pip", "dip")):
+            raise ValueError(f"hand {hand}: its joints are not five fingers' three flexion joints")
         base_r, base_t, lengths = [], [], []
         for f in fingers:
             chain = [specs[f"{f}_{seg}"] for seg in ("proximal", "middle", "distal")] + [specs[f"{f}_tip"]]
             for s in chain[:3]:
                 if s.axis is None or not np.allclose(s.axis, [1.0, 0.0, 0.0]):
                     raise ValueError(f"{urdf_path}: joint {s.name} is not a revolute joint about x")
+            if chain[0].parent != generic._root:
+                raise ValueError(f"{urdf_path}: finger {f} does not hang from the root link")
             for s in chain[1:]:
                 if not (np.allclose(s.rotation, np.eye(3)) and np.allclose(s.translation[:2], 0.0)):
                     raise ValueError(f"{urdf_path}: joint {s.name} origin is not a translation along z")

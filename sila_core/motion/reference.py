@@ -22,8 +22,10 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from sila_core.errors import MotionError, shown
-from sila_core.model.hand import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, NUM_JOINTS
+from sila_core.errors import ConfigError, MotionError, shown
+from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS, hand_model
+from sila_core.model.spec import HandSpec
 from sila_core.util.io import atomic_write
 
 # Angles beyond this cannot be joint angles at all (not a small excursion past a limit).
@@ -57,7 +59,8 @@ class ClippedAnglesWarning(UserWarning):
 
 @dataclass(frozen=True)
 class ReferenceMotion:
-    """A reference motion. angles: (T, 15) radians in joint order, within [0, 2]."""
+    """A reference motion for one hand model. angles: (T, n) radians in that hand's joint order
+    (`sila_core.model.hands`; 15 on `paper15`, within [0, 2]), within its joint limits."""
 
     name: str
     angles: np.ndarray
@@ -65,12 +68,19 @@ class ReferenceMotion:
     loop: bool = True
     source: str = ""
     metadata: dict[str, str] = field(default_factory=dict)
+    hand_model: str = DEFAULT_HAND_MODEL
 
     def __post_init__(self) -> None:
         angles = np.asarray(self.angles, dtype=np.float64)
         label = self.source or self.name or "motion"
-        if angles.ndim != 2 or angles.shape[1] != NUM_JOINTS:
-            raise MotionError(f"{label}: angles have shape {angles.shape}, expected (frames, {NUM_JOINTS})")
+        try:
+            spec = hand_model(self.hand_model)
+        except ConfigError as exc:
+            raise MotionError(f"{label}: {exc}") from None
+        n = spec.num_joints
+        if angles.ndim != 2 or angles.shape[1] != n:
+            raise MotionError(f"{label}: angles have shape {angles.shape}, expected (frames, {n}) for hand model "
+                              f"{self.hand_model!r}")
         if angles.shape[0] < 2:
             raise MotionError(f"{label}: {angles.shape[0]} frame(s), expected at least 2")
         if not np.all(np.isfinite(angles)):
@@ -82,15 +92,16 @@ class ReferenceMotion:
                 f"{label}: angle {worst:.3f} is beyond +/-pi, expected joint angles in radians within [0, 2]"
             )
         check_frame_duration(self.frame_duration, label)
-        outside = (angles < JOINT_LOWER) | (angles > JOINT_UPPER)
+        lower, upper = _limits(spec)
+        outside = (angles < lower) | (angles > upper)
         if np.any(outside):
+            limits = f"[{JOINT_LOWER:g}, {JOINT_UPPER:g}]" if spec.name == "paper15" else f"of hand model {spec.name!r}"
             warnings.warn(
-                f"{label}: clipped {int(outside.sum())} angle value(s) to the joint limits "
-                f"[{JOINT_LOWER:g}, {JOINT_UPPER:g}]",
+                f"{label}: clipped {int(outside.sum())} angle value(s) to the joint limits {limits}",
                 ClippedAnglesWarning,
                 stacklevel=3,
             )
-            angles = np.clip(angles, JOINT_LOWER, JOINT_UPPER)
+            angles = np.clip(angles, lower, upper)
         angles.setflags(write=False)
         object.__setattr__(self, "angles", angles)
         object.__setattr__(self, "frame_duration", float(self.frame_duration))
@@ -134,9 +145,17 @@ class ReferenceMotion:
         i, a = self._locate(t)
         return (1.0 - a) * self.angles[i] + a * self.angles[i + 1]
 
+    @property
+    def num_joints(self) -> int:
+        return int(self.angles.shape[1])
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return hand_model(self.hand_model).joint_names
+
     def velocity(self, t: float) -> np.ndarray:
         if not self.loop and (t < 0 or t >= self.duration):
-            return np.zeros(NUM_JOINTS)
+            return np.zeros(self.num_joints)
         i, _ = self._locate(t)
         return (self.angles[i + 1] - self.angles[i]) / self.frame_duration
 
@@ -146,7 +165,7 @@ class ReferenceMotion:
         lo, hi = self.angles[i], self.angles[i + 1]
         pose = lo + a * (hi - lo)
         if not self.loop and (t < 0 or t >= self.duration):
-            return pose, np.zeros(NUM_JOINTS)
+            return pose, np.zeros(self.num_joints)
         return pose, (hi - lo) / self.frame_duration
 
     def resampled(self, fps: float) -> ReferenceMotion:
@@ -156,13 +175,14 @@ class ReferenceMotion:
         n = max(2, int(round(self.duration * fps)) + 1)
         times = np.linspace(0.0, self.duration, n)
         frames = np.array([self.pose(min(t, self.duration - 1e-12)) for t in times[:-1]] + [self.angles[-1]])
-        return ReferenceMotion(self.name, frames, self.duration / (n - 1), self.loop, self.source, dict(self.metadata))
+        return ReferenceMotion(self.name, frames, self.duration / (n - 1), self.loop, self.source, dict(self.metadata),
+                               self.hand_model)
 
     # ---- Parquet I/O ----------------------------------------------------------------
     def to_table(self) -> pa.Table:
         times = np.arange(self.num_frames) * self.frame_duration
         columns = {"time": pa.array(times, pa.float64())}
-        for j, name in enumerate(JOINT_NAMES):
+        for j, name in enumerate(self.joint_names):
             columns[name] = pa.array(self.angles[:, j], pa.float64())
         meta = {
             "sila.name": self.name,
@@ -172,6 +192,8 @@ class ReferenceMotion:
             "sila.source": self.source,
             "sila.format": "sila-motion-1",
         }
+        if self.hand_model != DEFAULT_HAND_MODEL:  # a file without it is paper15's, as before hands had names
+            meta["sila.hand_model"] = self.hand_model
         meta.update({f"sila.meta.{k}": str(v) for k, v in self.metadata.items()})
         return pa.table(columns).replace_schema_metadata(meta)
 
@@ -201,10 +223,16 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as exc:
         raise MotionError(f"{path}: not a readable Parquet file ({type(exc).__name__}), expected a SiLa motion table") from None
-    missing = [c for c in ("time", *JOINT_NAMES) if c not in table.column_names]
+    hand = (table.schema.metadata or {}).get(b"sila.hand_model", DEFAULT_HAND_MODEL.encode()).decode(errors="replace")
+    try:
+        joint_names = hand_model(hand).joint_names
+    except ConfigError:
+        raise MotionError(f"{path}: sila.hand_model {shown(hand)}, expected one of {', '.join(HAND_MODELS)}") from None
+    missing = [c for c in ("time", *joint_names) if c not in table.column_names]
     if missing:
-        raise MotionError(f"{path}: missing column(s) {', '.join(missing)}, expected time and the 15 joint columns")
-    for name in ("time", *JOINT_NAMES):
+        raise MotionError(f"{path}: missing column(s) {', '.join(missing)}, expected time and the "
+                          f"{len(joint_names)} joint columns of hand model {hand!r}")
+    for name in ("time", *joint_names):
         # A bool column would read as 0/1 radians; text or lists fail deep in numpy. (A column
         # given twice never gets here: pyarrow refuses to read the file.)
         tp = table.schema.field(name).type
@@ -217,7 +245,7 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
         except UnicodeDecodeError:
             raise MotionError(f"{path}: metadata {shown(k.decode(errors='replace'))} is not UTF-8 text, "
                               "expected a SiLa motion table") from None
-    angles = np.column_stack([table.column(n).to_numpy(zero_copy_only=False).astype(np.float64) for n in JOINT_NAMES])
+    angles = np.column_stack([table.column(n).to_numpy(zero_copy_only=False).astype(np.float64) for n in joint_names])
     times = table.column("time").to_numpy(zero_copy_only=False).astype(np.float64)
     if "sila.frame_duration" in meta:
         try:
@@ -239,6 +267,7 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
         loop=meta.get("sila.loop", "wrap") != "none",
         source=source,
         metadata=extra,
+        hand_model=hand,
     ))
 
 
@@ -331,17 +360,22 @@ def random_motion(
     low: float = 0.1,
     high: float = 1.9,
     name: str | None = None,
+    hand: str = DEFAULT_HAND_MODEL,
 ) -> ReferenceMotion:
     """A smooth random motion: cubic (Catmull-Rom) curves through seeded random keyframes.
 
-    For controller tuning. Looping: the last keyframe equals the first.
+    For controller tuning. Looping: the last keyframe equals the first. `low` and `high` are on
+    `paper15`'s [0, 2] scale; another hand's keyframes span the same fractions of each joint's range.
     """
     rng = np.random.default_rng(seed)
-    keys = rng.uniform(low, high, size=(num_keyframes, NUM_JOINTS))
+    lower, upper = _limits(hand_model(hand))
+    n_joints = len(lower)
+    keys = rng.uniform(lower + low / 2.0 * (upper - lower), lower + high / 2.0 * (upper - lower),
+                       size=(num_keyframes, n_joints))
     keys = np.vstack([keys, keys[:1]])
     n = int(round(duration_s * fps)) + 1
     u = np.linspace(0.0, num_keyframes, n)
-    out = np.empty((n, NUM_JOINTS))
+    out = np.empty((n, n_joints))
     padded = np.vstack([keys[-2:-1], keys, keys[1:2]])  # wrap neighbours for a closed curve
     for k, x in enumerate(u):
         i = min(int(x), num_keyframes - 1)
@@ -350,8 +384,13 @@ def random_motion(
         out[k] = 0.5 * (
             2 * p1 + (-p0 + p2) * s + (2 * p0 - 5 * p1 + 4 * p2 - p3) * s**2 + (-p0 + 3 * p1 - 3 * p2 + p3) * s**3
         )
-    out = np.clip(out, JOINT_LOWER, JOINT_UPPER)
-    return ReferenceMotion(name or f"random-{seed}", out, 1.0 / fps, True, f"random_motion(seed={seed})")
+    out = np.clip(out, lower, upper)
+    source = f"random_motion(seed={seed})" if hand == DEFAULT_HAND_MODEL else f"random_motion(seed={seed}, hand={hand!r})"
+    return ReferenceMotion(name or f"random-{seed}", out, 1.0 / fps, True, source, hand_model=hand)
+
+
+def _limits(spec: HandSpec) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(spec.lower, dtype=np.float64), np.array(spec.upper, dtype=np.float64)
 
 
 SHIPPED_MOTION_DIR = Path(__file__).resolve().parent / "shipped"

@@ -67,7 +67,7 @@ class ContactModel:
     """The hand's collision geometry: a `HandSim` of its own (self-collision on), never stepped."""
 
     def __init__(self, hand: str = DEFAULT_HAND_MODEL) -> None:
-        self._sim = HandSim(SimConfig(self_collision=True), hand=hand)
+        self._sim = HandSim(SimConfig(self_collision=True, hand_model=hand))
         self._client, self._body = self._sim._client, self._sim.body
         spec = self._sim.hand
         # The links with a contact shape: the palm and the finger segments (LINKS on paper15).

@@ -18,7 +18,7 @@ import pybullet as p
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import SEGMENT_LINKS, TIP_LINKS
-from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
+from sila_core.model.hands import DEFAULT_HAND_MODEL, check_hand_model, hand_model, urdf_path
 from sila_core.sim.pybullet_capi import CControl
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
@@ -37,8 +37,11 @@ class SimConfig:
     # Fingers, thumb and palm collide with each other (parent-child pairs excluded): a pose the
     # hand cannot take on hardware cannot be taken here either.
     self_collision: bool = True
+    # The hand model simulated (sila_core.model.hands); `paper15` is the paper's hand.
+    hand_model: str = DEFAULT_HAND_MODEL
 
     def __post_init__(self) -> None:
+        check_hand_model(self.hand_model)
         for name in ("kp", "kd", "max_force", "time_step"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
@@ -75,13 +78,14 @@ class HandState:
 class HandSim:
     """One PyBullet DIRECT client per instance, so several sims in one process never interfere.
 
-    `hand` names the hand model (`sila_core.model.hands`); its revolute joints, in the spec's
-    order, are the joint vector of `reset`, `step` and `joint_state`."""
+    It simulates `config.hand_model` (`sila_core.model.hands`); that hand's revolute joints, in
+    its spec's order, are the joint vector of `reset`, `step` and `joint_state`."""
 
     link_names: tuple[str, ...] = SEGMENT_LINKS + TIP_LINKS  # paper15's; an instance has its hand's
 
-    def __init__(self, config: SimConfig | None = None, hand: str = DEFAULT_HAND_MODEL) -> None:
+    def __init__(self, config: SimConfig | None = None) -> None:
         self.config = config or SimConfig()
+        hand = self.config.hand_model
         self.hand = spec = hand_model(hand)
         self.link_names = spec.segment_links + spec.tip_links
         n = self.num_joints = spec.num_joints
