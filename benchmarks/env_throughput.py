@@ -29,6 +29,7 @@ import pybullet as p
 
 import sila_core.sim.hand_sim
 from sila_core.env import EnvConfig, ImitationEnv
+from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS
 from sila_core.motion import random_motion
 from sila_core.sim import SimConfig
 from sila_core.sim.pybullet_capi import unavailable_reason
@@ -53,9 +54,9 @@ class TimedPyBullet:
 
 def bare_loop(env: ImitationEnv, steps: int) -> float:
     sim, c = env.sim, env.sim._client
-    # Engage the same 15 PD motors once: their constraint rows are part of each physics step,
+    # Engage the same PD motors once: their constraint rows are part of each physics step,
     # so bare stepping without them would not be the same model.
-    sim.step(np.full(15, 1.0))
+    sim.step(_hold_pose(env))
     t0 = time.perf_counter()
     for _ in range(steps):
         for _ in range(sim.config.substeps):
@@ -63,9 +64,14 @@ def bare_loop(env: ImitationEnv, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
+def _hold_pose(env: ImitationEnv) -> np.ndarray:
+    """The middle of each joint's range (1 rad on paper15)."""
+    return 0.5 * (np.array(env.hand.lower) + np.array(env.hand.upper))
+
+
 def control_loop(env: ImitationEnv, steps: int) -> float:
     sim = env.sim
-    targets = np.full(15, 1.0)
+    targets = _hold_pose(env)
     t0 = time.perf_counter()
     for _ in range(steps):
         sim.step(targets)
@@ -75,7 +81,7 @@ def control_loop(env: ImitationEnv, steps: int) -> float:
 
 def env_loop(env: ImitationEnv, steps: int, timed: TimedPyBullet | None = None) -> float:
     """steps/s; with `timed`, its stepSimulation calls are timed (the in-loop physics time)."""
-    action = np.zeros(15, dtype=np.float32)
+    action = np.zeros(env.num_joints, dtype=np.float32)
     env.reset(seed=0)
     if timed is not None:
         timed.seconds, sila_core.sim.hand_sim.p = 0.0, timed
@@ -96,15 +102,17 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--substeps", type=int, nargs="+", default=[1, 8])
     ap.add_argument("--self-collision", nargs="+", choices=("on", "off"), default=["on", "off"])
+    ap.add_argument("--hand-model", choices=HAND_MODELS, default=DEFAULT_HAND_MODEL, help="the hand (default paper15)")
     args = ap.parse_args()
-    motion = random_motion(0)
+    motion = random_motion(0, hand=args.hand_model)
+    print(f"hand model {args.hand_model}")
     rates: dict[tuple[int, str], dict[str, float]] = {}
     if (reason := unavailable_reason()) is not None:
         print(f"note: the compiled C calls are not available ({reason}); every loop uses pybullet's Python calls")
     print(f"{'contact':>7} {'substeps':>8} {'Hz':>5} {'loop':>8} {'steps/s':>8} {'/bare':>6} {'us/step':>8} {'overhead us':>12} "
           f"{'in-loop physics us':>19} {'in-loop overhead us':>20}")
     for substeps, contact in ((s, c) for s in args.substeps for c in args.self_collision):
-        config = EnvConfig(sim=SimConfig(substeps=substeps, self_collision=contact == "on"))
+        config = EnvConfig(sim=SimConfig(substeps=substeps, self_collision=contact == "on", hand_model=args.hand_model))
         envs = {"env": ImitationEnv(motion, config), "train": ImitationEnv(motion, config, step_info=False),
                 "env-py": ImitationEnv(motion, config), "train-py": ImitationEnv(motion, config, step_info=False)}
         envs["env-py"].sim.use_python_calls()

@@ -88,3 +88,29 @@ def test_motions_round_trip_with_their_hand(tmp_path) -> None:  # noqa: ANN001
         ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="human23")
     with pytest.raises(MotionError, match="hand_model: 'shadow', expected one of"):
         ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="shadow")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_fast_presets_train_save_and_load_on_human23(algo: str, tmp_path) -> None:  # noqa: ANN001
+    from dataclasses import replace
+
+    from sila_core.learning import TrainConfig, evaluate_policy, load_policy, train
+    from sila_core.learning.features import observation_layout, observation_size
+
+    small = {"n_steps": 64, "batch_size": 64, "n_epochs": 1} if algo == "ppo" else {
+        "learning_starts": 32, "batch_size": 32, "train_freq": 16, "gradient_steps": 1}
+    cfg = TrainConfig.from_preset(algo, "fast", seed=0, total_steps=128, eval_every=128, n_envs=1, env_workers=0,
+                                  async_rollouts=False, overlap_updates=False, compiled_update=False,
+                                  algo_params=small)
+    cfg = replace(cfg, env=replace(cfg.env, sim=replace(cfg.env.sim, hand_model="human23")))
+    motion = random_motion(7, hand="human23")
+    train(cfg, motion, out_dir=tmp_path)
+    controller = load_policy(tmp_path / "model.zip")
+    assert controller.env_config.sim.hand_model == "human23"
+    assert observation_layout(cfg.policy_features, "human23").split("/")[1] == "human23"
+    assert controller.model.observation_space.shape == (observation_size(cfg.policy_features, "human23"),)
+    assert controller.model.action_space.shape == (23,)
+    score = evaluate_policy(tmp_path / "model.zip", motion, steps=200).total
+    assert 0 < score <= 200
+    with pytest.raises(ConfigError, match="is for hand model 'paper15', expected one for 'human23'"):
+        evaluate_policy(tmp_path / "model.zip", random_motion(7), steps=10)

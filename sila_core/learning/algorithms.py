@@ -17,6 +17,7 @@ from sila_core.learning.features import FeatureWrapper
 from sila_core.learning.motion_mix import MotionMix, MotionResampler
 from sila_core.learning.normalize import vec_normalize_class
 from sila_core.learning.train_reward import WindowedVelocityReward
+from sila_core.model.hands import hand_model
 from sila_core.motion import ReferenceMotion
 
 
@@ -201,8 +202,8 @@ def local_vec_env(config: TrainConfig, motion: ReferenceMotion, workers: int | N
     venv = SharedMemoryVecEnv(fns, workers) if workers else InProcessVecEnv(fns)
     if config.normalize_observations:
         # Rewards are already in [0, 1] per step; normalising them would only add noise.
-        venv = vec_normalize_class(config.pool_joint_scales)(venv, norm_obs=True, norm_reward=False,
-                                                             gamma=float(config.algo_params.get("gamma", 0.99)))
+        normalize = vec_normalize_class(config.pool_joint_scales, hand_model(config.env.sim.hand_model).num_joints)
+        venv = normalize(venv, norm_obs=True, norm_reward=False, gamma=float(config.algo_params.get("gamma", 0.99)))
     return venv
 
 

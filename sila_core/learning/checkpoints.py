@@ -25,7 +25,7 @@ from sila_core.learning.algorithms import algo_class
 from sila_core.learning.config import ALGOS, TrainConfig
 from sila_core.learning.features import FEATURE_SETS, observation_layout, observation_size, policy_observation
 from sila_core.learning.normalize import ObsNormalizer
-from sila_core.model.hand import NUM_JOINTS
+from sila_core.model.hands import hand_model
 from sila_core.motion import ReferenceMotion
 from sila_core.util.io import atomic_write
 
@@ -151,19 +151,6 @@ def load_policy(path: str | Path) -> PolicyController:
         raise PolicyError(f"{path}: a damaged zip archive ({type(exc).__name__}), expected an SB3 policy .zip") from None
     data = _json_object(path, raw_data, "SB3 data")
     meta = {} if raw_meta is None else _json_object(path, raw_meta, POLICY_META)
-    layout = _meta_value(path, meta, "obs_layout", str, OBS_LAYOUT)
-    features = _meta_value(path, meta, "policy_features", str, "none")
-    if features not in FEATURE_SETS or layout != observation_layout(features):
-        expected = " or ".join(observation_layout(f) for f in FEATURE_SETS)
-        raise PolicyError(f"{path}: trained for observation layout {layout[:80]}, expected {expected}")
-    algo = _meta_value(path, meta, "algo", str, None) or _guess_algo(data)
-    if algo not in ALGOS:
-        raise PolicyError(f"{path}: policy class {shown(algo)}, expected a PPO or SAC policy")
-    action_repeat = _meta_value(path, meta, "action_repeat", int, 1)
-    if action_repeat != 1:
-        raise PolicyError(f"{path}: trained with action_repeat {shown(action_repeat)}, "
-                          "expected a policy queried every control step")
-    normalizer = _normalizer(path, _meta_value(path, meta, "normalizer", dict, None), observation_size(features))
     env_dict = _meta_value(path, meta, "env", dict, None)
     try:
         env_config = EnvConfig.from_dict(env_dict) if env_dict else EnvConfig()
@@ -172,6 +159,20 @@ def load_policy(path: str | Path) -> PolicyController:
     except (TypeError, ValueError) as exc:  # a value of the wrong kind deep inside
         raise PolicyError(f"{path}: {POLICY_META} env: {type(exc).__name__}, "
                           "expected the env config `sila-orchestrate train` writes") from None
+    hand = env_config.sim.hand_model
+    layout = _meta_value(path, meta, "obs_layout", str, OBS_LAYOUT)
+    features = _meta_value(path, meta, "policy_features", str, "none")
+    if features not in FEATURE_SETS or layout != observation_layout(features, hand):
+        expected = " or ".join(observation_layout(f, hand) for f in FEATURE_SETS)
+        raise PolicyError(f"{path}: trained for observation layout {layout[:80]}, expected {expected}")
+    algo = _meta_value(path, meta, "algo", str, None) or _guess_algo(data)
+    if algo not in ALGOS:
+        raise PolicyError(f"{path}: policy class {shown(algo)}, expected a PPO or SAC policy")
+    action_repeat = _meta_value(path, meta, "action_repeat", int, 1)
+    if action_repeat != 1:
+        raise PolicyError(f"{path}: trained with action_repeat {shown(action_repeat)}, "
+                          "expected a policy queried every control step")
+    normalizer = _normalizer(path, _meta_value(path, meta, "normalizer", dict, None), observation_size(features, hand))
     import torch
 
     torch.set_num_threads(1)
@@ -180,13 +181,14 @@ def load_policy(path: str | Path) -> PolicyController:
     except Exception as exc:  # SB3 raises many kinds on a damaged or foreign zip
         raise PolicyError(f"{path}: SB3 could not load it ({type(exc).__name__}), expected an SB3 {algo.upper()} zip") from None
     obs_shape = tuple(model.observation_space.shape or ())
-    if obs_shape != (observation_size(features),):
+    if obs_shape != (observation_size(features, hand),):
         raise PolicyError(
-            f"{path}: trained for observations of shape {obs_shape}, expected ({observation_size(features)},) ({layout})"
+            f"{path}: trained for observations of shape {obs_shape}, expected ({observation_size(features, hand)},) ({layout})"
         )
     act_shape = tuple(model.action_space.shape or ())
-    if act_shape != (NUM_JOINTS,):
-        raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({NUM_JOINTS},)")
+    n = hand_model(hand).num_joints
+    if act_shape != (n,):
+        raise PolicyError(f"{path}: actions of shape {act_shape}, expected ({n},) for hand model {hand!r}")
     return PolicyController(model, normalizer, env_config, name=f"{algo}:{path.parent.name or path.stem}", features=features)
 
 
@@ -285,7 +287,7 @@ def save_policy(model: Any, path: Path, config: TrainConfig, normalizer: ObsNorm
     meta = {
         "format": "sila-policy-1",
         "algo": config.algo,
-        "obs_layout": observation_layout(config.policy_features),
+        "obs_layout": observation_layout(config.policy_features, config.env.sim.hand_model),
         "policy_features": config.policy_features,
         "env": config.env.to_dict(),
         "normalizer": normalizer.to_dict() if normalizer is not None else None,

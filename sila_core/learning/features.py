@@ -32,42 +32,62 @@ import numpy as np
 from sila_core.env import OBS_SIZE, ImitationEnv
 from sila_core.env.step_kernel import tracking_features
 from sila_core.model.hand import NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 
 FEATURE_SETS: tuple[str, ...] = ("none", "tracking", "tracking_no_phase", "phase_fourier")
 PHASE_FREQUENCIES = 8
 _FREQS = 2.0 * np.pi * np.arange(1, PHASE_FREQUENCIES + 1)
 # The sets with per-joint channels (the per-joint actor and pooled scales read them).
 TRACKING_SETS: tuple[str, ...] = ("tracking", "tracking_no_phase")
-# Per feature set: which env observation values the policy keeps, and whether the two reference
-# vectors (2 x NUM_JOINTS values) follow them. "tracking" keeps the phase and the velocities.
-_KEPT: dict[str, Any] = {"none": slice(None), "tracking": np.r_[0, 1 + NUM_JOINTS : 1 + 2 * NUM_JOINTS]}
-_KEPT["tracking_no_phase"] = _KEPT["tracking"]
-_KEPT["phase_fourier"] = slice(None)
-_EXTRA = {"none": 0, "tracking": 2 * NUM_JOINTS, "tracking_no_phase": 2 * NUM_JOINTS, "phase_fourier": 2 * PHASE_FREQUENCIES}
+
+def _kept(features: str, n: int) -> Any:
+    """Which env observation values the policy keeps for a hand of n joints ("tracking": the
+    phase and the velocities); the two reference vectors (2n values) follow them."""
+    return np.r_[0, 1 + n : 1 + 2 * n] if features in TRACKING_SETS else slice(None)
+
+
+def _extra(features: str, n: int) -> int:
+    return 2 * n if features in TRACKING_SETS else (2 * PHASE_FREQUENCIES if features == "phase_fourier" else 0)
+
+
 # Where each joint's values sit in the "tracking" inputs (sila_core.learning.policies reads them):
 # the phase, then per joint its velocity, reference pose - angle, and reference velocity.
 TRACKING_PHASE_INDEX = 0
-TRACKING_JOINT_CHANNELS: tuple[slice, ...] = tuple(
-    slice(1 + k * NUM_JOINTS, 1 + (k + 1) * NUM_JOINTS) for k in range(3)
-)
 
 
-def observation_size(features: str) -> int:
-    return _SIZES[features]
+def joint_channels(n: int) -> tuple[slice, slice, slice]:
+    """The three per-joint channels of the "tracking" inputs of a hand of n joints."""
+    return tuple(slice(1 + k * n, 1 + (k + 1) * n) for k in range(3))  # type: ignore[return-value]
 
 
-_SIZES = {f: np.arange(OBS_SIZE)[_KEPT[f]].size + _EXTRA[f] for f in FEATURE_SETS}
+TRACKING_JOINT_CHANNELS: tuple[slice, ...] = joint_channels(NUM_JOINTS)  # paper15's
 
 
-def observation_layout(features: str) -> str:
-    """A name for the policy's input layout; saved policies are refused for another one."""
+def _env_obs_size(hand: str) -> int:
+    if hand == DEFAULT_HAND_MODEL:
+        return OBS_SIZE
+    spec = hand_model(hand)
+    n, links = spec.num_joints, len(spec.segment_links) + 5
+    return 1 + 2 * n + 3 * links + 4 * (links - 5)
+
+
+def observation_size(features: str, hand: str = DEFAULT_HAND_MODEL) -> int:
+    n = hand_model(hand).num_joints
+    return np.arange(_env_obs_size(hand))[_kept(features, n)].size + _extra(features, n)
+
+
+def observation_layout(features: str, hand: str = DEFAULT_HAND_MODEL) -> str:
+    """A name for the policy's input layout; saved policies are refused for another one. Another
+    hand than `paper15` is named in it."""
+    size = observation_size(features, hand)
+    where = "" if hand == DEFAULT_HAND_MODEL else f"{hand}/"
     if features == "tracking":
-        return f"sila-tracking-v1/{observation_size(features)}"
+        return f"sila-tracking-v1/{where}{size}"
     if features == "tracking_no_phase":
-        return f"sila-tracking-no-phase-v1/{observation_size(features)}"
+        return f"sila-tracking-no-phase-v1/{where}{size}"
     if features == "phase_fourier":
-        return f"sila-obs-phase-fourier-v1/{observation_size(features)}"
-    return f"sila-obs-v1/{OBS_SIZE}"
+        return f"sila-obs-phase-fourier-v1/{where}{size}"
+    return f"sila-obs-v1/{where}{size}"
 
 
 def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str) -> np.ndarray:
@@ -79,7 +99,7 @@ def policy_observation(env: ImitationEnv, observation: np.ndarray, features: str
         return np.concatenate([obs, np.sin(angles), np.cos(angles)]).astype(np.float32)
     # The reference at the next control time: the env computed it with its last measurement.
     ref_pose, ref_vel = env.next_reference(copy=False)
-    out = np.empty(_SIZES[features], dtype=np.float32)
+    out = np.empty(1 + 3 * env.num_joints, dtype=np.float32)
     tracking_features(obs, ref_pose, ref_vel, out)  # obs[_KEPT], then ref_pose - angles, ref_vel
     if features == "tracking_no_phase":
         out[TRACKING_PHASE_INDEX] = 0.0
@@ -94,7 +114,8 @@ class FeatureWrapper(gym.ObservationWrapper):
         self.features = features
         base = env.observation_space
         assert isinstance(base, gym.spaces.Box)
-        kept, n = _KEPT[features], _EXTRA[features]
+        num_joints = env.unwrapped.num_joints  # type: ignore[attr-defined]
+        kept, n = _kept(features, num_joints), _extra(features, num_joints)
         low = np.concatenate([base.low[kept], np.full(n, -np.inf, dtype=np.float32)])
         high = np.concatenate([base.high[kept], np.full(n, np.inf, dtype=np.float32)])
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sila_core.learning.features import TRACKING_JOINT_CHANNELS
+from sila_core.learning.features import joint_channels
+from sila_core.model.hand import NUM_JOINTS
 from sila_core.util.exact_sum import pairwise_sum
 
 
@@ -41,14 +42,14 @@ class ObsNormalizer:
         rms = venv.obs_rms
         var = np.array(rms.var, dtype=np.float64)
         if getattr(venv, "pool_joint_scales", False):
-            var = pooled_joint_variance(var)
+            var = pooled_joint_variance(var, int(np.prod(venv.action_space.shape)))  # one action per joint
         return cls(np.array(rms.mean, dtype=np.float64), var, float(venv.epsilon), float(venv.clip_obs))
 
 
-def pooled_joint_variance(var: np.ndarray) -> np.ndarray:
-    """Each tracking channel's variances replaced by their mean over the 15 joints."""
+def pooled_joint_variance(var: np.ndarray, num_joints: int = NUM_JOINTS) -> np.ndarray:
+    """Each tracking channel's variances replaced by their mean over the hand's joints."""
     pooled = np.array(var, dtype=np.float64)
-    for channel in TRACKING_JOINT_CHANNELS:
+    for channel in joint_channels(num_joints):
         pooled[channel] = pooled[channel].mean()
     return pooled
 
@@ -121,13 +122,13 @@ def gather_normalized(src, rows, mean, scale, clip, out):  # noqa: ANN001, ANN20
 
 
 @functools.cache
-def vec_normalize_class(pool_joint_scales: bool) -> Any:
+def vec_normalize_class(pool_joint_scales: bool, num_joints: int = NUM_JOINTS) -> Any:
     """SB3's VecNormalize with the same numbers at less cost per step, for the training envs; with
     pool_joint_scales, each tracking channel is divided by one pooled scale
     (TrainConfig.pool_joint_scales)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    channels = TRACKING_JOINT_CHANNELS if pool_joint_scales else ()
+    channels = joint_channels(num_joints) if pool_joint_scales else ()
     pooled_starts = np.array([c.start for c in channels], dtype=np.int64)
     pooled_size = channels[0].stop - channels[0].start if channels else 0
 
@@ -163,7 +164,7 @@ def vec_normalize_class(pool_joint_scales: bool) -> Any:
             return np.clip((obs - obs_rms.mean) / self._scale(obs_rms), -self.clip_obs, self.clip_obs)
 
         def _scale(self, obs_rms: Any) -> np.ndarray:
-            var = pooled_joint_variance(obs_rms.var) if pool_joint_scales else obs_rms.var
+            var = pooled_joint_variance(obs_rms.var, num_joints) if pool_joint_scales else obs_rms.var
             return np.sqrt(var + self.epsilon)
 
         def normalize_rows(self, src: np.ndarray, rows: np.ndarray) -> np.ndarray | None:

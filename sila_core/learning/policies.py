@@ -22,10 +22,15 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 
-from sila_core.learning.features import TRACKING_JOINT_CHANNELS, TRACKING_PHASE_INDEX
+from sila_core.learning.features import TRACKING_PHASE_INDEX, joint_channels
 from sila_core.model.hand import NUM_JOINTS
 
-JOINT_INPUT_SIZE = 1 + len(TRACKING_JOINT_CHANNELS) + NUM_JOINTS  # phase, channels, one-hot
+
+def joint_input_size(num_joints: int) -> int:
+    return 1 + 3 + num_joints  # the phase, the three channels, the joint's one-hot
+
+
+JOINT_INPUT_SIZE = joint_input_size(NUM_JOINTS)  # paper15's
 
 
 def _mlp(in_size: int, hidden_sizes: Sequence[int], activation_fn: type[nn.Module]) -> tuple[nn.Sequential, int]:
@@ -35,35 +40,36 @@ def _mlp(in_size: int, hidden_sizes: Sequence[int], activation_fn: type[nn.Modul
 
 
 def joint_inputs(obs: th.Tensor, joint_one_hot: th.Tensor) -> th.Tensor:
-    """(batch, tracking inputs) -> (batch, NUM_JOINTS, JOINT_INPUT_SIZE): each joint's own inputs."""
-    batch = obs.shape[0]
-    phase = obs[:, TRACKING_PHASE_INDEX, None, None].expand(batch, NUM_JOINTS, 1)
-    channels = th.stack([obs[:, c] for c in TRACKING_JOINT_CHANNELS], dim=-1)
-    return th.cat([phase, channels, joint_one_hot.expand(batch, NUM_JOINTS, NUM_JOINTS)], dim=-1)
+    """(batch, tracking inputs) -> (batch, n, joint_input_size(n)): each joint's own inputs."""
+    batch, n = obs.shape[0], joint_one_hot.shape[0]
+    phase = obs[:, TRACKING_PHASE_INDEX, None, None].expand(batch, n, 1)
+    channels = th.stack([obs[:, c] for c in joint_channels(n)], dim=-1)
+    return th.cat([phase, channels, joint_one_hot.expand(batch, n, n)], dim=-1)
 
 
 class JointSharedTrunk(nn.Module):
-    """(batch, tracking inputs) -> (batch, NUM_JOINTS * hidden_sizes[-1]): the shared MLP per joint."""
+    """(batch, tracking inputs) -> (batch, n * hidden_sizes[-1]): the shared MLP per joint."""
 
-    def __init__(self, hidden_sizes: Sequence[int], activation_fn: type[nn.Module]) -> None:
+    def __init__(self, hidden_sizes: Sequence[int], activation_fn: type[nn.Module], num_joints: int = NUM_JOINTS) -> None:
         super().__init__()
-        self.net, self.latent_size = _mlp(JOINT_INPUT_SIZE, hidden_sizes, activation_fn)
-        self.register_buffer("joint_one_hot", th.eye(NUM_JOINTS), persistent=False)
+        self.net, self.latent_size = _mlp(joint_input_size(num_joints), hidden_sizes, activation_fn)
+        self.register_buffer("joint_one_hot", th.eye(num_joints), persistent=False)
 
     def forward(self, obs: th.Tensor) -> th.Tensor:
         return self.net(joint_inputs(obs, self.joint_one_hot)).reshape(obs.shape[0], -1)
 
 
 class JointSharedHead(nn.Linear):
-    """(batch, NUM_JOINTS * latent) -> (batch, NUM_JOINTS): one output per joint, shared weights.
+    """(batch, n * latent) -> (batch, n): one output per joint, shared weights.
 
     A Linear(latent, 1), so code that initialises `.weight` / `.bias` works unchanged."""
 
-    def __init__(self, latent_size: int) -> None:
+    def __init__(self, latent_size: int, num_joints: int = NUM_JOINTS) -> None:
         super().__init__(latent_size, 1)
+        self.num_joints = num_joints
 
     def forward(self, latent: th.Tensor) -> th.Tensor:
-        per_joint = latent.reshape(latent.shape[0], NUM_JOINTS, self.in_features)
+        per_joint = latent.reshape(latent.shape[0], self.num_joints, self.in_features)
         return super().forward(per_joint).squeeze(-1)
 
 
@@ -71,11 +77,11 @@ class _PerJointExtractor(nn.Module):
     """SB3's MlpExtractor contract: a per-joint policy latent and a full-MLP value latent."""
 
     def __init__(self, features_dim: int, joint_net_arch: Sequence[int], vf_arch: Sequence[int],
-                 activation_fn: type[nn.Module]) -> None:
+                 activation_fn: type[nn.Module], num_joints: int) -> None:
         super().__init__()
-        self.policy_net = JointSharedTrunk(joint_net_arch, activation_fn)
+        self.policy_net = JointSharedTrunk(joint_net_arch, activation_fn, num_joints)
         self.value_net, self.latent_dim_vf = _mlp(features_dim, vf_arch, activation_fn)
-        self.latent_dim_pi = NUM_JOINTS * self.policy_net.latent_size
+        self.latent_dim_pi = num_joints * self.policy_net.latent_size
 
     def forward(self, features: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         return self.forward_actor(features), self.forward_critic(features)
@@ -96,13 +102,14 @@ class PerJointActorCriticPolicy(ActorCriticPolicy):
 
     def _build_mlp_extractor(self) -> None:
         vf_arch = self.net_arch["vf"] if isinstance(self.net_arch, dict) else self.net_arch
-        self.mlp_extractor = _PerJointExtractor(self.features_dim, self.joint_net_arch, vf_arch, self.activation_fn)
+        self.mlp_extractor = _PerJointExtractor(self.features_dim, self.joint_net_arch, vf_arch, self.activation_fn,
+                                                int(self.action_space.shape[0]))
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
         # SB3 built action_net as one Linear over all joints' latents; share it per joint, with
         # SB3's gain-0.01 init (residual action ~0 at the start: retargeting).
-        self.action_net = JointSharedHead(self.joint_net_arch[-1])
+        self.action_net = JointSharedHead(self.joint_net_arch[-1], int(self.action_space.shape[0]))
         nn.init.orthogonal_(self.action_net.weight, gain=0.01)
         nn.init.zeros_(self.action_net.bias)
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
@@ -117,9 +124,10 @@ class PerJointActor(Actor):
     def __init__(self, *args: Any, joint_net_arch: Sequence[int] = (64, 64), **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.joint_net_arch = tuple(int(h) for h in joint_net_arch)
-        self.latent_pi = JointSharedTrunk(self.joint_net_arch, self.activation_fn)
-        self.mu = JointSharedHead(self.joint_net_arch[-1])
-        self.log_std = JointSharedHead(self.joint_net_arch[-1])
+        n = int(self.action_space.shape[0])
+        self.latent_pi = JointSharedTrunk(self.joint_net_arch, self.activation_fn, n)
+        self.mu = JointSharedHead(self.joint_net_arch[-1], n)
+        self.log_std = JointSharedHead(self.joint_net_arch[-1], n)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         return {**super()._get_constructor_parameters(), "joint_net_arch": self.joint_net_arch}

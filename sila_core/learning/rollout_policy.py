@@ -14,8 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from sila_core.learning.features import TRACKING_JOINT_CHANNELS, TRACKING_PHASE_INDEX
-from sila_core.model.hand import NUM_JOINTS
+from sila_core.learning.features import TRACKING_PHASE_INDEX, joint_channels
 
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
@@ -64,7 +63,9 @@ class NumpyActor:
         self.per_joint = isinstance(policy, PerJointActorCriticPolicy)
         # A stream of its own: default_rng(seed) would repeat env 0's (gymnasium seeds it seed + 0).
         self.rng = np.random.default_rng([seed, 0xAC7])
-        self._one_hot = np.eye(NUM_JOINTS, dtype=np.float32)
+        self.num_joints = n = int(policy.action_space.shape[0])
+        self._channels = joint_channels(n)
+        self._one_hot = np.eye(n, dtype=np.float32)
         self.load(policy)
 
     def load(self, policy: Any) -> None:
@@ -82,14 +83,14 @@ class NumpyActor:
         obs = np.asarray(obs, dtype=np.float32)
         if not self.per_joint:
             return _forward(obs, self.trunk) @ self.head_w + self.head_b
-        n = obs.shape[0]
-        x = np.empty((n, NUM_JOINTS, 1 + len(TRACKING_JOINT_CHANNELS) + NUM_JOINTS), dtype=np.float32)
+        n, joints = obs.shape[0], self.num_joints
+        x = np.empty((n, joints, 1 + len(self._channels) + joints), dtype=np.float32)
         x[:, :, 0] = obs[:, TRACKING_PHASE_INDEX, None]
-        for k, channel in enumerate(TRACKING_JOINT_CHANNELS):
+        for k, channel in enumerate(self._channels):
             x[:, :, 1 + k] = obs[:, channel]
-        x[:, :, 1 + len(TRACKING_JOINT_CHANNELS):] = self._one_hot
-        latent = _forward(x.reshape(n * NUM_JOINTS, -1), self.trunk)
-        return (latent @ self.head_w + self.head_b).reshape(n, NUM_JOINTS)
+        x[:, :, 1 + len(self._channels):] = self._one_hot
+        latent = _forward(x.reshape(n * joints, -1), self.trunk)
+        return (latent @ self.head_w + self.head_b).reshape(n, joints)
 
     def sample(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         mu = self.mean(obs)

@@ -34,9 +34,8 @@ import torch as th
 import torch.nn.functional as F
 from torch import nn
 
-from sila_core.learning.features import TRACKING_JOINT_CHANNELS, TRACKING_PHASE_INDEX
+from sila_core.learning.features import TRACKING_PHASE_INDEX, joint_channels
 from sila_core.learning.policies import JointSharedHead, JointSharedTrunk
-from sila_core.model.hand import NUM_JOINTS
 
 _ACTIVATIONS: dict[type[nn.Module], Callable[[th.Tensor], th.Tensor]] = {nn.ReLU: F.relu, nn.Tanh: th.tanh}
 _LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
@@ -149,8 +148,9 @@ class SACUpdate:
         self.critic_p, self.critic_plan = _Forward.critic(model.critic)
         self.target_p, _ = _Forward.critic(model.critic_target)
         # Per joint, where its inputs sit in the observation: the phase, then its channels.
-        self.joint_index = th.tensor([[TRACKING_PHASE_INDEX] + [ch.start + j for ch in TRACKING_JOINT_CHANNELS]
-                                      for j in range(NUM_JOINTS)])
+        n = int(model.action_space.shape[0])
+        self.joint_index = th.tensor([[TRACKING_PHASE_INDEX] + [ch.start + j for ch in joint_channels(n)]
+                                      for j in range(n)])
         self.gamma, self.tau = float(model.gamma), float(model.tau)
         self.betas = {name: tuple(float(b) for b in opt.param_groups[0]["betas"])
                       for name, opt in (("actor", model.actor.optimizer), ("critic", model.critic.optimizer))}

@@ -25,7 +25,6 @@ from numba import njit
 from sila_core.env import ImitationEnv
 from sila_core.env.reward import TERMS
 from sila_core.errors import ConfigError
-from sila_core.model.hand import NUM_JOINTS
 from sila_core.util.exact_sum import pairwise_sum
 
 
@@ -64,10 +63,10 @@ class WindowedVelocityReward(gym.Wrapper):
         self._k_velocity = float(reward.k_velocity)
         self._dt = base.dt
         # The last window + 1 angles (ring[0]) and reference poses (ring[1]), a ring buffer.
-        self._ring = np.zeros((2, window + 1, NUM_JOINTS))
+        self._ring = np.zeros((2, window + 1, base.num_joints))
         self._newest, self._count = -1, 0
         self._angles, self._ref = base.work_view("q"), base.work_view("ref_pose")
-        self._d2 = np.empty(NUM_JOINTS)
+        self._d2 = np.empty(base.num_joints)
 
     def _advance(self) -> None:
         self._newest = (self._newest + 1) % (self.window + 1)
