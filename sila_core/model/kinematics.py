@@ -143,6 +143,12 @@ class HandKinematics:
             quaternions=np.array([matrix_to_quat_xyzw(rot[n]) for n in names]),
         )
 
+    def frame(self, angles: np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
+        """One link's frame in the root frame: its rotation (3, 3) and origin (3,), e.g. the palm's
+        on a hand with a wrist (the hand's own frame, whatever the wrist and forearm do)."""
+        rot, pos = self._frames(angles)
+        return rot[link], pos[link]
+
     def fingertips(self, angles: np.ndarray) -> np.ndarray:
         """(5, 3) fingertip positions in the root frame."""
         return self.forward(angles).positions[-5:]

@@ -127,8 +127,25 @@ LETTERS = tuple(ALPHABET)
 CLASSES: tuple[str, ...] = tuple(n for n, s in ALPHABET.items() if s.twin_of is None)
 
 
-def handshape(char: str) -> Handshape:
+def lookup(table: dict, char: str):  # noqa: ANN201
+    """The entry of `table` (a letter's or digit's) for `char`, in either case."""
     key = char.upper()
-    if key not in ALPHABET:
+    if key not in table:
         raise ConfigError(f"character {char!r} has no handshape, expected a letter A-Z or a digit 0-9")
-    return ALPHABET[key]
+    return table[key]
+
+
+def handshape(char: str) -> Handshape:
+    return lookup(ALPHABET, char)
+
+
+def alphabet(hand_model: str = "paper15") -> dict:
+    """The manual alphabet of a hand model: this module's `ALPHABET` on `paper15`, the table of
+    `sila_core.motion.alphabet_human23` on `human23`."""
+    from sila_core.model.hands import check_hand_model
+
+    if check_hand_model(hand_model) == "paper15":
+        return ALPHABET
+    from sila_core.motion.alphabet_human23 import ALPHABET as HUMAN23
+
+    return HUMAN23
