@@ -62,8 +62,8 @@ SEEDS: dict[str, tuple[tuple[tuple[float, ...], ...], tuple[float, float, float]
     # Crossed: the index in front (toward the palm's side), the middle behind it, both abducted
     # to the limit toward each other.
     "R": (((1.22, 1.54, 0.87, 1.0), (-0.349, 0.45, 0.1, 0), (0.349, -0.3, 0, 0), FIST, FIST), None, 0.05),
-    "S": (((0.0, 0.7, 0.6, 0.4), FIST, FIST, FIST, FIST), (-10, -65, 50), 0.03),
-    "T": (((-0.2, 0.0, 0.8, 1.3), (0, 1.0, 1.7, 0.7), FIST, FIST, FIST), (22, -55, 90), 0.05),
+    "S": (((0.4, 1.0, 0.6, 0.6), FIST, FIST, FIST, FIST), (-15, -70, 45), 0.03),
+    "T": (((-0.2, 0.0, 0.8, 1.3), DRAPE, FIST, FIST, FIST), (20, -60, 70), 0.025),
     "U": (((0.6, 1.5, 0.5, 0.5), UP, UP, FIST, FIST), None, 0.1),
     "V": (((0.6, 1.5, 0.5, 0.5), (0.349, 0, 0, 0), (-0.349, 0, 0, 0), FIST, FIST), None, 0.1),
     "W": (((1.0, 1.8, 0.5, 0.5), (0.3, 0, 0, 0), UP, (-0.3, 0, 0, 0), (0, 1.3, 1.2, 0.6)), None, 0.1),
@@ -82,10 +82,12 @@ def _contacts_of(hand: str) -> tuple[tuple[str, str], ...]:
     return abc._TABLE[hand][2]  # the letter the hand is named after
 
 
-def design(model: ContactModel) -> dict[str, tuple[tuple[float, ...], ...]]:
+def design(model: ContactModel, only: list[str] | None = None) -> dict[str, tuple[tuple[float, ...], ...]]:
     lo, hi = np.array(model._lower), np.array(model._upper)
-    out = {}
+    out = dict(abc._HANDS)
     for name, (hand, target, finger_reg) in SEEDS.items():
+        if only and name not in only:
+            continue
         t0 = time.time()
         q0 = np.clip(np.array([0.0, 0.0, 0.0, *(v for f in hand for v in f)]), lo, hi)
         contacts = _contacts_of(name)
@@ -108,7 +110,8 @@ def design(model: ContactModel) -> dict[str, tuple[tuple[float, ...], ...]]:
         sol = least_squares(residuals, q0[free], bounds=(lo[free], hi[free]), diff_step=1e-4, max_nfev=300)
         q = q0.copy()
         q[free] = sol.x
-        q = np.round(model.project(q, contacts).angles, 3)
+        # Rounded to 1e-3 rad inside the limits (a limit rounded outward would leave the range).
+        q = np.clip(np.round(model.project(q, contacts).angles, 3), np.ceil(lo * 1e3) / 1e3, np.floor(hi * 1e3) / 1e3)
         gaps = model.distances(q, contacts) if contacts else np.zeros(0)
         print(f"{name}: deepest {1e3 * model.deepest(q):.2f} mm, contact gaps (mm) {np.round(1e3 * gaps, 2).tolist()}, "
               f"moved from the seed up to {np.abs(q - q0).max():.2f} rad ({time.time() - t0:.1f} s)", flush=True)
@@ -200,10 +203,11 @@ def report() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--design", action="store_true", help="rerun the design and rewrite the module's table")
+    ap.add_argument("--only", nargs="+", default=None, help="with --design: redesign only these shapes")
     args = ap.parse_args()
     if args.design:
         with ContactModel(hand=abc.HAND) as model:
-            write_table(design(model))
+            write_table(design(model, args.only))
         return
     report()
 
