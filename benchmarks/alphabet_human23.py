@@ -8,7 +8,7 @@ Measures (`sila_core.motion.alphabet_human23`): for every pair of classes the RM
 distance in the palm frame (mm) and the palms' orientation difference (degrees), the closest pairs
 first; each shape's required contacts (surface distance on the contact model), its deepest overlap
 on the contact model and, reset to the shape and PD-held for 1 s (240 steps) in
-`HandSim(SimConfig(self_collision=True), hand="human23")`, the deepest penetration and how far
+`HandSim(SimConfig(self_collision=True, hand_model="human23"))`, the deepest penetration and how far
 it drifts; how far P and Q point down; the fingertip paths of J and Z.
 
 The design: each shape's seed below (from the ASL description; the fist is `paper15`'s), then
@@ -176,7 +176,7 @@ def report() -> None:
           "joint error (rad), tip drift (mm) |")
     print("|---|---|---|---|---|---|")
     worst_gap = deepest_model = deepest_held = 0.0
-    with ContactModel(hand=abc.HAND) as model, HandSim(SimConfig(self_collision=True), hand=abc.HAND) as sim:
+    with ContactModel(hand=abc.HAND) as model, HandSim(SimConfig(self_collision=True, hand_model=abc.HAND)) as sim:
         for name, s in shapes.items():
             gaps = model.distances(s.angles, s.contacts) if s.contacts else np.zeros(0)
             deep = model.deepest(s.angles)

@@ -98,7 +98,7 @@ def test_no_shape_overlaps_itself_and_each_is_a_fixed_point_of_the_projection(mo
 
 def test_every_shape_held_in_the_simulation_stays_within_the_tolerance_and_near_the_shape() -> None:
     kin = abc._kinematics()
-    with HandSim(SimConfig(self_collision=True), hand="human23") as sim:
+    with HandSim(SimConfig(self_collision=True, hand_model="human23")) as sim:
         for name, s in DISTINCT.items():
             sim.reset(s.angles)
             deepest = 0.0
