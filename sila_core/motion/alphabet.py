@@ -28,12 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sila_core.errors import ConfigError
 from sila_core.model.hand import NUM_JOINTS
+from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, lookup  # noqa: F401 (this module's names as before)
 from sila_core.motion.letters import DESCRIPTIONS, HANDSHAPES
-
-ASL_SOURCE = "ASL University (Lifeprint), American manual alphabet and numbers 0-10 charts"
-TIP_NAMES = ("thumb", "index", "middle", "ring", "pinky")
 
 _FIST = (1.5, 1.7, 0.9)
 _UP = (0.0, 0.0, 0.0)
@@ -125,14 +122,6 @@ ALPHABET: dict[str, Handshape] = _build()
 LETTERS = tuple(ALPHABET)
 # One read-out class per distinct shape, named after the first member of its twin group.
 CLASSES: tuple[str, ...] = tuple(n for n, s in ALPHABET.items() if s.twin_of is None)
-
-
-def lookup(table: dict, char: str):  # noqa: ANN201
-    """The entry of `table` (a letter's or digit's) for `char`, in either case."""
-    key = char.upper()
-    if key not in table:
-        raise ConfigError(f"character {char!r} has no handshape, expected a letter A-Z or a digit 0-9")
-    return table[key]
 
 
 def handshape(char: str) -> Handshape:

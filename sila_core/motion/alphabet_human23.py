@@ -43,13 +43,11 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model
-from sila_core.motion.alphabet import lookup
+from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, lookup  # noqa: F401 (TIP_NAMES: the tracers' names)
 
 HAND = "human23"
 JOINT_NAMES: tuple[str, ...] = hand_model(HAND).joint_names
 NUM_JOINTS = len(JOINT_NAMES)
-ASL_SOURCE = "ASL University (Lifeprint), American manual alphabet and numbers 0-10 charts"
-TIP_NAMES = ("thumb", "index", "middle", "ring", "pinky")
 WRIST_JOINTS = ("forearm_rot", "wrist_flex", "wrist_dev")
 
 # (forearm_rot, wrist_flex, wrist_dev) and what the viewer sees.
@@ -154,7 +152,7 @@ _TABLE: dict[str, tuple] = {
     "E": ("E", "fingers bent, their tips resting on the thumb tucked across the palm",
           _contacts("middle_distal+thumb_proximal", "ring_distal+thumb_distal"), "up"),
     "F": ("F", "index and thumb in a circle, the other three up and spread", _contacts("thumb_distal+index_distal"), "up"),
-    "G": ("G", "index pointing sideways, thumb parallel to it", (), "sideways"),
+    "G": ("G", "index pointing sideways, the thumb out along it", (), "sideways"),
     "H": ("H", "index and middle together, pointing sideways, thumb holding the ring", RING_HELD, "sideways"),
     "I": ("I", "pinky up, thumb across the fingers", ACROSS, "up"),
     "J": "J",
