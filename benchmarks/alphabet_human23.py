@@ -13,7 +13,8 @@ it drifts; how far P and Q point down; the fingertip paths of J and Z.
 
 The design: each shape's seed below (from the ASL description; the fist is `paper15`'s), then
 least squares over the contact model's distances (required contacts at 0.25 mm, every other pair
-at least 0.5 mm apart, the thumb-tip targets, a pull toward the seed), then
+at least 0.5 mm apart, the thumb-tip targets, A's and G's thumb along the index, a pull toward the
+seed), then
 `ContactModel.project` with the required contacts, rounded to 1e-3 rad; the result replaces the
 table between the markers in `sila_core/motion/alphabet_human23.py`.
 """
@@ -77,6 +78,18 @@ SEEDS: dict[str, tuple[tuple[tuple[float, ...], ...], tuple[float, float, float]
     "8": (((0.6, 1.2, 0.5, 0.5), (0.3, 0, 0, 0), (0, 1.3, 1.2, 0.6), (-0.15, 0, 0, 0), (-0.3, 0, 0, 0)), None, 0.1),
 }
 
+# The thumb's last segment along the index (the palm frame's +z) where ASL holds it so.
+THUMB_ALONG = {"A": (0.0, 0.0, 1.0), "G": (0.0, 0.0, 1.0)}
+
+
+def thumb_direction(q: np.ndarray) -> np.ndarray:
+    """The unit direction of the thumb's distal segment (its last joint to its tip), palm frame."""
+    kin = abc._kinematics()
+    fw = kin.forward(q)
+    rot, _ = kin.frame(q, "palm")
+    d = (fw.position("thumb_tip") - fw.position("thumb_distal")) @ rot
+    return d / np.linalg.norm(d)
+
 
 def _contacts_of(hand: str) -> tuple[tuple[str, str], ...]:
     return abc._TABLE[hand][2]  # the letter the hand is named after
@@ -96,7 +109,7 @@ def design(model: ContactModel, only: list[str] | None = None) -> dict[str, tupl
         others = tuple(p for p in model.pairs if p not in contacts and p[::-1] not in contacts)
 
         def residuals(x: np.ndarray, q0: np.ndarray = q0, contacts=contacts, others=others, target=target,  # noqa: ANN001
-                      weight=weight, free=free) -> np.ndarray:
+                      weight=weight, free=free, along=THUMB_ALONG.get(name)) -> np.ndarray:
             q = q0.copy()
             q[free] = x
             d = model.distances(q, others)
@@ -105,6 +118,8 @@ def design(model: ContactModel, only: list[str] | None = None) -> dict[str, tupl
                 r.append((model.distances(q, contacts) - 0.25e-3) / 0.5e-3)
             if target is not None:
                 r.append((1e3 * abc.fingertips_in_palm(q)[0] - np.array(target)) / 5.0)
+            if along is not None:
+                r.append(5.0 * (thumb_direction(q) - along))
             return np.concatenate(r)
 
         sol = least_squares(residuals, q0[free], bounds=(lo[free], hi[free]), diff_step=1e-4, max_nfev=300)
@@ -191,6 +206,9 @@ def report() -> None:
     for name in ("K", "P", "G", "Q"):
         print(f"{name} pointing (degrees above level): "
               + ", ".join(f"{k} {v:.0f}" for k, v in pointing(shapes[name].angles).items()))
+    for name, along in THUMB_ALONG.items():
+        off = np.degrees(np.arccos(np.clip(thumb_direction(shapes[name].angles) @ np.array(along), -1.0, 1.0)))
+        print(f"{name}: the thumb's last segment is {off:.0f} deg off the index's direction")
     kin = abc._kinematics()
     for letter, move in abc.MOVEMENTS.items():
         path = abc.movement_path(letter, 60)

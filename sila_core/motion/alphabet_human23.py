@@ -13,7 +13,8 @@ the table below): a seed per shape from the ASL description (`paper15`'s finger 
 they carry over, within `human23`'s ranges), then least squares over the contact model's
 distances (`sila_core.sim.contact`, PyBullet's, between the collision capsules and the palm box):
 each required contact at 0.25 mm, no other pair closer than 0.5 mm, a few thumb-tip targets in
-the palm frame (A, S, T, M, N, K, G, L: where the thumb lies), and a pull toward the seed; then
+the palm frame (A, S, T, M, N, K, G, L: where the thumb lies; A's and G's thumb along the index),
+and a pull toward the seed; then
 `ContactModel(hand="human23").project` with the required contacts, and rounding to 1e-3 rad
 (`tests/test_alphabet_human23.py` re-checks the rounded angles).
 
@@ -61,13 +62,13 @@ ORIENTATIONS: dict[str, tuple[tuple[float, float, float], str]] = {
 # ring, pinky (mcp_abd, mcp, pip, dip). Written by `benchmarks/alphabet_human23.py --design`.
 _HANDS: dict[str, tuple[tuple[float, ...], ...]] = {
     # design table begin
-    "A": ((-0.349, -0.349, 0.501, 1.266), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9)),
+    "A": ((-0.349, -0.349, 0.872, 0.087), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9)),
     "B": ((0.59, 2.003, 0.861, 0.818), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)),
     "C": ((0.5, 0.6, 0.3, 0.3), (0.0, 0.6, 0.8, 0.5), (0.0, 0.6, 0.8, 0.5), (0.0, 0.6, 0.8, 0.5), (0.0, 0.6, 0.8, 0.5)),
     "D": ((-0.273, 0.633, 0.355, 0.584), (-0.0, -0.0, 0.0, -0.0), (0.002, 0.94, 1.015, 0.602), (0.0, 0.9, 1.0, 0.6), (0.0, 0.9, 1.0, 0.6)),
     "E": ((1.221, 1.621, 0.872, 1.396), (-0.0, 1.4, 1.745, 1.3), (0.142, 1.57, 1.419, 1.04), (0.264, 1.52, 1.636, 1.218), (0.087, 1.395, 1.745, 1.304)),
     "F": ((-0.133, 0.477, 0.382, 0.6), (0.001, 0.996, 1.06, 0.784), (0.0, 0.0, 0.0, 0.0), (-0.15, 0.0, 0.0, 0.0), (-0.3, 0.0, 0.0, 0.0)),
-    "G": ((-0.349, -0.349, 0.405, 0.673), (0.0, 0.0, 0.0, 0.0), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9)),
+    "G": ((-0.349, -0.349, 0.833, -0.349), (0.0, 0.0, 0.0, 0.0), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9)),
     "H": ((1.221, 1.398, 0.872, 1.396), (-0.0, -0.0, 0.0, -0.0), (-0.0, -0.0, 0.0, 0.0), (0.231, 1.57, 1.631, 0.948), (0.053, 1.512, 1.738, 0.9)),
     "I": ((-0.061, 0.265, 0.872, 1.396), (-0.0, 1.473, 1.745, 0.906), (-0.153, 1.425, 1.393, 0.9), (0.0, 1.5, 1.7, 0.9), (0.0, 0.0, 0.0, 0.0)),
     "K": ((-0.349, -0.004, 0.813, 1.396), (0.2, -0.0, 0.0, 0.0), (-0.16, 1.415, 0.667, 0.1), (0.0, 1.5, 1.7, 0.9), (0.0, 1.5, 1.7, 0.9)),
@@ -145,7 +146,7 @@ ACROSS = _contacts("thumb_distal+middle_middle")  # the thumb across the curled 
 
 # name: (hand, description, contacts, orientation); a movement letter names its Movement.
 _TABLE: dict[str, tuple] = {
-    "A": ("A", "fist, thumb straight up alongside the index", (), "up"),
+    "A": ("A", "fist, thumb up alongside the index", (), "up"),
     "B": ("B", "flat hand, fingers together, thumb folded across the palm", _contacts("thumb_distal+palm"), "up"),
     "C": ("C", "curved hand, the thumb opposite the fingers", (), "up"),
     "D": ("D", "index up, the other fingers curved to meet the thumb", _contacts("thumb_distal+middle_distal"), "up"),
