@@ -7,7 +7,8 @@ in the simulation; and (`--design`) the design that made its angles.
 Measures (`sila_core.motion.alphabet_human23`): for every pair of classes the RMS fingertip
 distance in the palm frame (mm) and the palms' orientation difference (degrees), the closest pairs
 first; each shape's required contacts (surface distance on the contact model), its deepest overlap
-on the contact model and, reset to the shape and PD-held for 1 s (240 steps) in
+on the contact model and, reset to the shape and PD-held for 1 s (240 steps), and closing into it
+from the open hand (480 steps), in
 `HandSim(SimConfig(self_collision=True, hand_model="human23"))`, the deepest penetration and how far
 it drifts; how far P and Q point down; the fingertip paths of J and Z.
 
@@ -143,9 +144,10 @@ def write_table(hands: dict[str, tuple[tuple[float, ...], ...]]) -> None:
     print(f"wrote {len(hands)} shapes into {path}")
 
 
-def held(sim: HandSim, angles: np.ndarray, steps: int = 240) -> tuple[float, float, float]:
-    """Deepest penetration (m), largest joint error (rad) and fingertip drift (m) over a 1 s hold."""
-    sim.reset(angles)
+def held(sim: HandSim, angles: np.ndarray, steps: int = 240, start: np.ndarray | None = None) -> tuple[float, float, float]:
+    """Deepest penetration (m), largest joint error (rad) and fingertip drift (m) over a 1 s hold
+    (from `start`, e.g. the open hand, the PD closing into the shape first)."""
+    sim.reset(angles if start is None else start)
     deepest = 0.0
     for _ in range(steps):
         sim.step(angles)
@@ -188,19 +190,22 @@ def report() -> None:
     print(f"closest pair with the same orientation and no movement: {by_shape[0][2]}-{by_shape[0][3]} "
           f"{by_shape[0][0]:.1f} mm")
     print("\n| shape | class | contacts (gap mm) | orientation | deepest overlap (mm) | held in sim: deepest (mm), "
-          "joint error (rad), tip drift (mm) |")
-    print("|---|---|---|---|---|---|")
+          "joint error (rad), tip drift (mm) | closed from the open hand: deepest (mm) |")
+    print("|---|---|---|---|---|---|---|")
     worst_gap = deepest_model = deepest_held = 0.0
     with ContactModel(hand=abc.HAND) as model, HandSim(SimConfig(self_collision=True, hand_model=abc.HAND)) as sim:
         for name, s in shapes.items():
             gaps = model.distances(s.angles, s.contacts) if s.contacts else np.zeros(0)
             deep = model.deepest(s.angles)
             pen, err, drift = held(sim, s.angles)
+            opened = np.zeros_like(s.angles)
+            opened[:3] = s.angles[:3]  # the open hand, oriented as the shape
+            closing = held(sim, s.angles, 480, opened)[0]
             worst_gap = max(worst_gap, *np.abs(gaps)) if len(gaps) else worst_gap
             deepest_model, deepest_held = max(deepest_model, deep), max(deepest_held, pen)
             contacts = ", ".join(f"{a}-{b} ({1e3 * g:.2f})" for (a, b), g in zip(s.contacts, gaps, strict=True))
             print(f"| {name} | {s.reads_as} | {contacts} | {s.orientation} | {1e3 * deep:.2f} | "
-                  f"{1e3 * pen:.2f}, {err:.3f}, {1e3 * drift:.2f} |")
+                  f"{1e3 * pen:.2f}, {err:.3f}, {1e3 * drift:.2f} | {1e3 * closing:.2f} |")
     print(f"\nworst contact gap {1e3 * worst_gap:.2f} mm; deepest overlap on the contact model {1e3 * deepest_model:.2f} mm; "
           f"deepest penetration held in the simulation {1e3 * deepest_held:.2f} mm")
     for name in ("K", "P", "G", "Q"):
