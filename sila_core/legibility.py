@@ -15,7 +15,7 @@ from sila_core.env import Controller, EnvConfig
 from sila_core.errors import ConfigError
 from sila_core.evaluation import EvaluationResult, evaluate
 from sila_core.motion import ReferenceMotion
-from sila_core.motion.alphabet import handshape
+from sila_core.motion.alphabet import alphabet
 from sila_core.motion.readout import Reading, ReadoutConfig, classify, reads_as
 from sila_core.motion.words import LetterHold, letter_holds
 
@@ -34,11 +34,12 @@ class LetterReading:
     hold: LetterHold
     expected: str  # the class the letter is read as (twins share one)
     reading: Reading
+    hand_model: str = "paper15"
 
     @property
     def read(self) -> str:
         """The class read, named as `expected` names it."""
-        return reads_as(self.reading.nearest)
+        return reads_as(self.reading.nearest, self.hand_model)
 
     @property
     def correct(self) -> bool:
@@ -95,7 +96,8 @@ def read_holds(angles: np.ndarray, times: np.ndarray, holds: list[LetterHold],
             mask = np.abs(times - hold.end) == np.abs(times - hold.end).min()
         poses.append(angles[mask].mean(axis=0))
     readings = classify(np.array(poses), config) if poses else []
-    return [LetterReading(h, handshape(h.char).reads_as, r) for h, r in zip(holds, readings, strict=True)]
+    table = alphabet(config.hand_model)
+    return [LetterReading(h, table[h.char].reads_as, r, config.hand_model) for h, r in zip(holds, readings, strict=True)]
 
 
 def spell_score(controller: Controller, motion: ReferenceMotion, env_config: EnvConfig | None = None,

@@ -104,3 +104,22 @@ def test_edit_distance() -> None:
 
 def test_held_out_words_are_disjoint_from_training_words() -> None:
     assert len(HELD_OUT) == 50 and not set(HELD_OUT) & set(TRAINING)
+
+
+def test_vox_quiz_jumpy_on_human23_reads_back_as_the_text() -> None:
+    # Every letter of the text is its own class on the human-range hand: the read-out, against
+    # the text itself, has no twin to hide behind (V, Q, Z, J and P are each their own sign).
+    from sila_core.env import EnvConfig
+    from sila_core.evaluation import evaluate_retargeting
+    from sila_core.legibility import read_holds, word_steps
+    from sila_core.motion.readout import ReadoutConfig
+    from sila_core.sim import SimConfig
+
+    text = "VOX QUIZ JUMPY"
+    motion = compose(text, SpellingConfig(rate=4), hand="human23")
+    assert motion.hand_model == "human23" and motion.angles.shape[1] == 23
+    config = EnvConfig(sim=SimConfig(hand_model="human23"))
+    result = evaluate_retargeting(motion, word_steps(motion, config), config)
+    readings = read_holds(result.trace.sim_angles, result.trace.time, letter_holds(motion),
+                          ReadoutConfig(distance="fingertips", hand_model="human23"))
+    assert "".join(r.read for r in readings) == text.replace(" ", "")

@@ -20,6 +20,12 @@ Two distances (`ReadoutConfig.distance`):
   fingertip; the alphabet's classes are at least 20 mm apart by it (tests/test_alphabet.py).
 
 Neither needs MediaPipe: the spelling legibility reads the simulated hand with this module.
+
+On another hand than `paper15` (`ReadoutConfig.hand_model`), the library is that hand's alphabet
+(`sila_core.motion.alphabet.alphabet`), read by "fingertips" in the hand's root frame (the elbow
+on `human23`): where the fingertips are, so that the palm's orientation counts with the
+handshape (G against Q). A movement letter's template is its path's last quarter, as a hold is
+read over its last quarter.
 """
 
 from __future__ import annotations
@@ -33,9 +39,10 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import JOINT_NAMES, NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL
 from sila_core.model.kinematics import HandKinematics
 from sila_core.motion import ReferenceMotion
-from sila_core.motion.alphabet import ALPHABET
+from sila_core.motion.alphabet import ALPHABET, alphabet
 from sila_core.motion.holds import HoldConfig, hold_runs
 
 LIBRARIES: dict[str, tuple[str, ...]] = {
@@ -69,9 +76,9 @@ def calibrate_weights(readings: np.ndarray, truths: np.ndarray) -> np.ndarray:
     return w / w.mean()
 
 
-def reads_as(name: str) -> str:
+def reads_as(name: str, hand: str = DEFAULT_HAND_MODEL) -> str:
     """The alphabet class a shape belongs to (its twin group's first member)."""
-    return ALPHABET[name].reads_as
+    return alphabet(hand)[name].reads_as
 
 
 @dataclass(frozen=True)
@@ -83,17 +90,22 @@ class ReadoutConfig:
     distance: str = "angles"
     weights: tuple[float, ...] = tuple(float(v) for v in READOUT_WEIGHTS)
     holds: HoldConfig = field(default_factory=HoldConfig)
+    hand_model: str = DEFAULT_HAND_MODEL
 
     def __post_init__(self) -> None:
+        table = alphabet(self.hand_model)
         if self.names is not None:
-            unknown = [n for n in self.names if n not in ALPHABET]
-            if unknown or len({reads_as(n) for n in self.names}) < 2:
+            unknown = [n for n in self.names if n not in table]
+            if unknown or len({reads_as(n, self.hand_model) for n in self.names}) < 2:
                 raise ConfigError(
                     f"ReadoutConfig.names = {self.names!r}, expected at least two distinct shapes of "
-                    f"{''.join(ALPHABET)}"
+                    f"{''.join(table)}"
                 )
         if self.distance not in DISTANCES:
             raise ConfigError(f"ReadoutConfig.distance = {self.distance!r}, expected one of {', '.join(DISTANCES)}")
+        if self.hand_model != DEFAULT_HAND_MODEL and self.distance != "fingertips":
+            raise ConfigError(f"ReadoutConfig.distance = {self.distance!r} on hand model {self.hand_model!r}, expected "
+                              "'fingertips' (the angle weights are paper15's, calibrated on its fits)")
         w = np.asarray(self.weights, dtype=np.float64)
         if w.shape != (NUM_JOINTS,) or not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
             raise ConfigError(f"ReadoutConfig.weights: expected {NUM_JOINTS} finite weights >= 0, not all 0")
@@ -102,7 +114,10 @@ class ReadoutConfig:
     def library(self) -> tuple[str, ...]:
         """The classes read: one per twin group of `names`, named as the alphabet names it
         (`reads_as`) where that is in `names`, else after the group's first member there."""
-        return _classes(self.names if self.names is not None else LIBRARIES["all"])
+        if self.names is not None:
+            return _classes(self.names, self.hand_model)
+        return _classes(LIBRARIES["all"] if self.hand_model == DEFAULT_HAND_MODEL else tuple(alphabet(self.hand_model)),
+                        self.hand_model)
 
     @property
     def unit(self) -> str:
@@ -110,36 +125,47 @@ class ReadoutConfig:
 
 
 @cache
-def _classes(names: tuple[str, ...]) -> tuple[str, ...]:
+def _classes(names: tuple[str, ...], hand: str = DEFAULT_HAND_MODEL) -> tuple[str, ...]:
     label: dict[str, str] = {}
     for n in names:
-        if reads_as(n) not in label or n == reads_as(n):
-            label[reads_as(n)] = n
+        if reads_as(n, hand) not in label or n == reads_as(n, hand):
+            label[reads_as(n, hand)] = n
     return tuple(sorted(label.values(), key=names.index))
 
 
 @cache
-def _kinematics() -> HandKinematics:
-    return HandKinematics()
+def _kinematics(hand: str = DEFAULT_HAND_MODEL) -> HandKinematics:
+    return HandKinematics(hand=hand)
 
 
-def _fingertips(angles: np.ndarray) -> np.ndarray:
-    """(..., 5, 3) fingertip positions (m) of (..., 15) angles."""
-    flat = np.asarray(angles, dtype=np.float64).reshape(-1, NUM_JOINTS)
-    tips = np.array([_kinematics().fingertips(a) for a in flat])
+def _fingertips(angles: np.ndarray, hand: str = DEFAULT_HAND_MODEL) -> np.ndarray:
+    """(..., 5, 3) fingertip positions (m) of (..., n) angles."""
+    kin = _kinematics(hand)
+    flat = np.asarray(angles, dtype=np.float64).reshape(-1, kin.hand.num_joints)
+    tips = np.array([kin.fingertips(a) for a in flat])
     return tips.reshape(*np.shape(angles)[:-1], 5, 3)
 
 
 @cache
-def _library_tips(library: tuple[str, ...]) -> np.ndarray:
-    return _fingertips(np.array([ALPHABET[n].angles for n in library]))
+def _library_tips(library: tuple[str, ...], hand: str = DEFAULT_HAND_MODEL) -> np.ndarray:
+    table = alphabet(hand)
+    out = []
+    for n in library:
+        if getattr(table[n], "movement", None) is None:
+            out.append(_fingertips(table[n].angles, hand))
+        else:  # a movement letter: its path's last quarter, as a hold's last quarter is read
+            from sila_core.motion.alphabet_human23 import movement_path
+
+            path = movement_path(n, 60)
+            out.append(_fingertips(path[-15:], hand).mean(axis=0))
+    return np.array(out)
 
 
 def distances(angles: np.ndarray, config: ReadoutConfig = ReadoutConfig()) -> np.ndarray:
-    """(..., K) distance from (..., 15) angles to each class of the library, in `config.unit`."""
+    """(..., K) distance from (..., n) angles to each class of the library, in `config.unit`."""
     a = np.asarray(angles, dtype=np.float64)
     if config.distance == "fingertips":
-        diff = _fingertips(a)[..., None, :, :] - _library_tips(config.library)
+        diff = _fingertips(a, config.hand_model)[..., None, :, :] - _library_tips(config.library, config.hand_model)
         return 1000.0 * np.sqrt((diff**2).sum(axis=-1).mean(axis=-1))
     lib = np.array([ALPHABET[n].angles for n in config.library])
     w = np.asarray(config.weights) / np.sum(config.weights)
@@ -221,15 +247,17 @@ def format_readout(name: str, held: Sequence[HeldShape], config: ReadoutConfig =
     for h in held:
         r = h.reading
         lines.append(
-            f"  {h.start_s:6.2f}-{h.end_s:6.2f} s  {r.nearest:>2} ({ALPHABET[r.nearest].description}{_twins(r.nearest, config)}) "
+            f"  {h.start_s:6.2f}-{h.end_s:6.2f} s  {r.nearest:>2} ({alphabet(config.hand_model)[r.nearest].description}"
+            f"{_twins(r.nearest, config)}) "
             f"distance {r.distance:.3f}; runner-up {r.runner_up} {r.runner_up_distance:.3f}"
         )
     return "\n".join(lines)
 
 
 def _twins(name: str, config: ReadoutConfig) -> str:
-    names = config.names if config.names is not None else LIBRARIES["all"]
-    others = [n for n in names if n != name and reads_as(n) == reads_as(name)]
+    hand = config.hand_model
+    names = config.names if config.names is not None else tuple(alphabet(hand))
+    others = [n for n in names if n != name and reads_as(n, hand) == reads_as(name, hand)]
     return f"; the same shape as {', '.join(others)}" if others else ""
 
 
@@ -239,6 +267,7 @@ def readout_json(held: Sequence[HeldShape], config: ReadoutConfig = ReadoutConfi
         {
             "library": list(config.library),
             "distance": _DESCRIBED[config.distance],
+            "hand_model": config.hand_model,
             "weights": dict(zip(JOINT_NAMES, (round(float(v), 3) for v in config.weights), strict=True)),
             "holds": config.holds.describe(),
             "held_shapes": [h.as_dict() for h in held],

@@ -3,6 +3,8 @@
 Each character takes 1 / rate seconds: a minimum-jerk transition from the previous shape, then a
 hold of `hold_fraction` of the slot. The hand starts and ends open. A repeated letter is a brief
 release toward the open hand and back within its transition; a space is one slot at the open hand.
+On a hand that can make them (`human23`), the movement letters J and Z move during their hold:
+the forearm and wrist pass through the letter's waypoints, a minimum-jerk stroke each.
 The motion's metadata lists each letter's hold interval, which the legibility read-out uses.
 """
 
@@ -16,14 +18,15 @@ import numpy as np
 
 from sila_core.errors import ConfigError, shown
 from sila_core.model.hand import NUM_JOINTS
-from sila_core.motion.alphabet import ALPHABET, handshape
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
+from sila_core.motion.alphabet import alphabet
 from sila_core.motion.reference import ReferenceMotion
 
 # Letters per second: 0.2 s a letter, the fast rate of a fingerspelling legibility study (README),
 # and about its slow, teaching rate (0.67 s a letter).
 FLUENT_RATE = 5.0
 TEACHING_RATE = 1.5
-OPEN = np.zeros(NUM_JOINTS)
+OPEN = np.zeros(NUM_JOINTS)  # paper15's open hand; a hand's own is its spec's default pose
 # Characters a text may have: each is a slot of motion, and the motion is simulated step by step
 # (500 letters at the fluent rate are 100 s, 24,000 control steps).
 MAX_TEXT = 500
@@ -59,37 +62,48 @@ class LetterHold:
     end: float
 
 
-def compose(text: str, config: SpellingConfig = SpellingConfig()) -> ReferenceMotion:
-    """The reference motion that fingerspells `text` (letters, digits and spaces)."""
+def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DEFAULT_HAND_MODEL) -> ReferenceMotion:
+    """The reference motion that fingerspells `text` (letters, digits and spaces) on a hand model."""
+    spec = hand_model(hand)
+    table = alphabet(hand)
+    open_hand = np.array(spec.default, dtype=np.float64)
     if not isinstance(text, str) or not text.strip():
         raise ConfigError(f"text: {shown(text)}, expected letters A-Z, digits 0-9 and spaces")
     if len(text) > MAX_TEXT:
         raise ConfigError(f"text: {len(text)} characters, expected at most {MAX_TEXT} (a word or a sentence)")
     chars = text.upper()
     for c in chars:
-        if c != " " and c not in ALPHABET:
+        if c != " " and c not in table:
             raise ConfigError(f"character {c!r} in {shown(text)} has no handshape, expected letters A-Z, digits 0-9 and spaces")
     slot = 1.0 / config.rate
     hold = config.hold_fraction * slot
     move = slot - hold
     # Keyframes: (time, pose, profile of the segment that ends here).
-    keys: list[tuple[float, np.ndarray]] = [(0.0, OPEN), (config.edge_s, OPEN)]
+    keys: list[tuple[float, np.ndarray]] = [(0.0, open_hand), (config.edge_s, open_hand)]
     holds: list[LetterHold] = []
     t = config.edge_s
     previous: str | None = None
     for c in chars.strip():
-        pose = OPEN if c == " " else handshape(c).angles
+        shape = None if c == " " else table[c]
+        pose = open_hand if shape is None else np.asarray(shape.angles, dtype=np.float64)
         if c != " " and c == previous:
-            release = keys[-1][1] + config.release * (OPEN - keys[-1][1])
+            release = keys[-1][1] + config.release * (open_hand - keys[-1][1])
             keys.append((t + move / 2, release))
-        keys.append((t + move, np.asarray(pose, dtype=np.float64)))
-        keys.append((t + slot, np.asarray(pose, dtype=np.float64)))
+        keys.append((t + move, pose))
+        movement = getattr(shape, "movement", None)
+        if movement is None:
+            keys.append((t + slot, pose))
+        else:  # the forearm and wrist through the waypoints, in equal parts of the hold
+            for k, wrist in enumerate(movement.waypoints, 1):
+                waypoint = pose.copy()
+                waypoint[:3] = wrist
+                keys.append((t + move + hold * k / len(movement.waypoints), waypoint))
         if c != " ":
             holds.append(LetterHold(c, t + move, t + slot))
         previous = c
         t += slot
-    keys.append((t + move, OPEN))
-    keys.append((t + move + config.edge_s, OPEN))
+    keys.append((t + move, open_hand))
+    keys.append((t + move + config.edge_s, open_hand))
     times = np.array([k[0] for k in keys])
     poses = np.array([k[1] for k in keys])
     n = int(math.floor(times[-1] / config.frame_duration)) + 1
@@ -99,15 +113,17 @@ def compose(text: str, config: SpellingConfig = SpellingConfig()) -> ReferenceMo
     u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
     w = min_jerk(u)[:, None]
     # Convex combinations of in-range poses; the clip only removes float rounding at the limits.
-    angles = np.clip(poses[seg] + w * (poses[seg + 1] - poses[seg]), 0.0, 2.0)
+    angles = np.clip(poses[seg] + w * (poses[seg + 1] - poses[seg]), np.array(spec.lower), np.array(spec.upper))
     metadata = {
         "text": text,
         "rate": f"{config.rate:g}",
         "hold_fraction": f"{config.hold_fraction:g}",
         "letters": json.dumps([[h.char, round(h.start, 6), round(h.end, 6)] for h in holds]),
     }
+    where = "" if hand == DEFAULT_HAND_MODEL else f" on {hand}"
     return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
-                           f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s)", metadata)
+                           f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,
+                           hand_model=hand)
 
 
 def letter_holds(motion: ReferenceMotion) -> list[LetterHold]:
