@@ -57,6 +57,7 @@ def spec_identity(resolved: dict[str, Any]) -> dict[str, Any]:
     relative motion path counts as the file it names (the same spec copied elsewhere is the same
     sweep; one whose relative motion now names another file is not)."""
     out = {k: v for k, v in resolved.items() if k != "base_dir"}
+    out.setdefault("hand_model", "paper15")  # a spec written before hands had names is paper15's
     base = Path(str(resolved.get("base_dir") or "."))
     for section, key in (("hyperparameter", "motion"), ("grid", "motions")):
         sec = out.get(section)

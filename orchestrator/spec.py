@@ -26,6 +26,7 @@ from orchestrator.inputs import GAIN_MAX, SEED_MAX, STEPS_MAX, check_sb3_params,
 from orchestrator.safe_yaml import load_file, shown
 from orchestrator.typed_config import build, to_plain
 from sila_core.errors import ConfigError
+from sila_core.model.hands import check_hand_model
 
 Kind = Literal["pd_tuning", "hyperparameter", "grid"]
 Algo = Literal["ppo", "sac"]
@@ -222,9 +223,12 @@ class SweepSpec:
     hyperparameter: HyperparameterSpec | None = None
     grid: GridSpec | None = None
     testing: Testing = field(default_factory=Testing)
+    # The hand every trial simulates (sila_core.model.hands); its motions must be that hand's.
+    hand_model: str = "paper15"
     base_dir: str = ""  # the spec file's folder, for relative motion paths (set by load_spec)
 
     def __post_init__(self) -> None:
+        check_hand_model(self.hand_model)
         if not NAME_RE.match(self.name) or len(self.name) > 100:
             raise ConfigError(f"name: {shown(self.name)}, expected letters, digits, '_', '-' or '.' (a folder name of at most 100 characters)")
         if getattr(self, self.kind) is None:

@@ -107,24 +107,29 @@ def _collect_artifacts(staging: Path) -> tuple[Artifact, ...]:
 
 
 # ---- motions ---------------------------------------------------------------------------------
-def resolve_motion(ref: str, base_dir: str) -> ReferenceMotion:
-    """`shipped:A`, `random:SEED` or a path (relative to the spec's folder)."""
-    if ref.startswith("shipped:"):
-        return load_motion_file(shipped_motion_path(ref.split(":", 1)[1]))
+def resolve_motion(ref: str, base_dir: str, hand: str = "paper15") -> ReferenceMotion:
+    """`shipped:A`, `random:SEED` or a path (relative to the spec's folder), for the sweep's hand."""
     if ref.startswith("random:"):
         seed = ref.split(":", 1)[1]
         if not (seed.isascii() and seed.isdigit() and len(seed) <= 10 and int(seed) <= SEED_MAX):
             raise ConfigError(f"motion {ref[:60]!r}: expected random:SEED with an integer seed 0..{SEED_MAX}")
-        return random_motion(int(seed))
-    path = Path(ref)
-    return load_motion_file(path if path.is_absolute() else Path(base_dir) / path)
+        return random_motion(int(seed), hand=hand)
+    if ref.startswith("shipped:"):
+        motion = load_motion_file(shipped_motion_path(ref.split(":", 1)[1]))
+    else:
+        path = Path(ref)
+        motion = load_motion_file(path if path.is_absolute() else Path(base_dir) / path)
+    if motion.hand_model != hand:
+        raise ConfigError(f"motion {ref[:80]}: is for hand model {motion.hand_model!r}, expected one for "
+                          f"{hand!r} (the spec's hand_model)")
+    return motion
 
 
 def trial_motion(ref: str, spec: SweepSpec, ctx: TrialContext) -> ReferenceMotion:
     """The motion `ref` names: the driver's copy when it is a file, else made here."""
     if ref in ctx.motions:
         return ctx.motions[ref]
-    return resolve_motion(ref, spec.base_dir)
+    return resolve_motion(ref, spec.base_dir, spec.hand_model)
 
 
 def sweep_motions(spec: SweepSpec) -> dict[str, ReferenceMotion]:
@@ -135,7 +140,11 @@ def sweep_motions(spec: SweepSpec) -> dict[str, ReferenceMotion]:
         refs.append(spec.hyperparameter.motion)
     if spec.grid is not None:
         refs += [grid_motion_ref(spec.grid, letter, spec.base_dir) for letter in spec.grid.letters]
-    return {ref: resolve_motion(ref, spec.base_dir) for ref in dict.fromkeys(refs)
+    for ref in refs:
+        if ref.startswith("shipped:") and spec.hand_model != "paper15":
+            raise ConfigError(f"motion {ref}: SiLa's shipped letters are paper15's, expected motion files or "
+                              f"random:SEED for hand model {spec.hand_model!r}")
+    return {ref: resolve_motion(ref, spec.base_dir, spec.hand_model) for ref in dict.fromkeys(refs)
             if not ref.startswith(("shipped:", "random:"))}
 
 
@@ -205,7 +214,7 @@ def _pd_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext, staging
     pd = spec.pd_tuning
     assert pd is not None
     kp, kd = float(request.params["kp"]), float(request.params["kd"])
-    err, result = control_error(kp, kd, pd.motion_seed, pd.steps)
+    err, result = control_error(kp, kd, pd.motion_seed, pd.steps, spec.hand_model)
     values: dict[str, Any] = {
         "kp": kp,
         "kd": kd,
@@ -234,7 +243,11 @@ def _retargeting_trial(spec: SweepSpec, request: TrialRequest, ctx: TrialContext
     assert grid is not None
     letter = request.params["letter"]
     ref = grid_motion_ref(grid, letter, spec.base_dir)
-    result = evaluate_retargeting(trial_motion(ref, spec, ctx), grid.eval_steps)
+    from sila_core.env import EnvConfig
+    from sila_core.sim import SimConfig
+
+    result = evaluate_retargeting(trial_motion(ref, spec, ctx), grid.eval_steps,
+                                  EnvConfig(sim=SimConfig(hand_model=spec.hand_model)))
     values = {"letter": letter, "algo": RETARGETING, "motion": ref, "env_steps": 0, **_terms(result.term_sums)}
     if ctx.recordings == "all":
         meta = {"sweep": spec.name, "trial_id": request.trial_id, "letter": letter, "controller": RETARGETING}
@@ -310,6 +323,9 @@ def trial_config(spec: SweepSpec, algo: str, tspec: TrainSpec, seed: int, algo_p
     overrides = tspec.config_overrides(seed, algo_params)
     if spec.grid is not None:
         overrides["eval_steps"] = spec.grid.eval_steps  # the same protocol as the retargeting row
+    if spec.hand_model != "paper15":
+        env = dict(overrides.get("env") or {})
+        overrides["env"] = {**env, "sim": {**dict(env.get("sim") or {}), "hand_model": spec.hand_model}}
     return TrainConfig.from_preset(algo, tspec.preset, **overrides)
 
 

@@ -124,3 +124,33 @@ def test_letters_tuned_trains_what_the_decay_grid_ran():
     # D and F then ran at the full budget.
     full = train_configs(load_spec(REPO_ROOT / "docs" / "experiments" / "2026-12-18-sac-tuned-DF-2M.yaml"))
     assert shipped["grid.train.sac"] == full["grid.train.sac"]
+
+
+def test_hand_model_key_picks_the_hand_of_every_trial(tmp_path: Path):
+    from orchestrator.provenance import spec_identity
+    from orchestrator.trials import resolve_motion, sweep_motions, trial_config
+
+    with pytest.raises(ConfigError, match="hand_model: 'shadow', expected one of paper15, human23"):
+        parse_spec({**tiny_hp(), "hand_model": "shadow"})
+    spec = parse_spec({**tiny_hp(), "hand_model": "human23"})
+    assert spec.hand_model == "human23" and sweep_motions(spec) == {}  # random:3 is made per trial
+    # The shipped letters are paper15's: refused up front for another hand, before Ray starts.
+    with pytest.raises(ConfigError, match="shipped letters are paper15's"):
+        sweep_motions(parse_spec({**tiny_hp(motion="shipped:A"), "hand_model": "human23"}))
+    assert resolve_motion("random:3", ".", "human23").hand_model == "human23"
+    with pytest.raises(ConfigError, match="is for hand model 'paper15', expected one for 'human23'"):
+        resolve_motion("shipped:A", ".", "human23")
+    hp = spec.hyperparameter
+    config = trial_config(spec, hp.algo, hp.train, 0, {k: v.low for k, v in hp.space.items()})
+    assert config.env.sim.hand_model == "human23"
+    # A folder written before hands had names is paper15's, so it still resumes.
+    plain = parse_spec(tiny_hp()).to_dict()
+    assert spec_identity({k: v for k, v in plain.items() if k != "hand_model"}) == spec_identity(plain)
+
+
+def test_pd_tuning_simulates_the_specs_hand():
+    from sila_core.control.pd_tuning import control_error
+
+    err, result = control_error(0.22, 0.87, 0, 100, "human23")
+    assert result.steps == 100 and err.eps_control > 0
+    assert control_error(0.22, 0.87, 0, 100, "human23")[0] == err

@@ -38,11 +38,11 @@ class ControlError:
         return self.eps_pose + self.eps_vel
 
 
-def tuning_motion(seed: int) -> ReferenceMotion:
+def tuning_motion(seed: int, hand: str = "paper15") -> ReferenceMotion:
     """The seeded random reference motion the gains are tuned on."""
     if not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"motion_seed: {seed!r}, expected an integer >= 0")
-    return random_motion(seed)
+    return random_motion(seed, hand=hand)
 
 
 def simulate_gains(
@@ -63,8 +63,9 @@ def control_error_of(result: EvaluationResult, kp: float, kd: float) -> ControlE
 
 
 def control_error(
-    kp: float, kd: float, motion_seed: int = 0, steps: int = 2000
+    kp: float, kd: float, motion_seed: int = 0, steps: int = 2000, hand: str = "paper15"
 ) -> tuple[ControlError, EvaluationResult]:
-    """eps_control for gains (kp, kd) on random_motion(motion_seed); also the full evaluation."""
-    result = simulate_gains(kp, kd, tuning_motion(motion_seed), steps)
+    """eps_control for gains (kp, kd) on random_motion(motion_seed) of a hand; also the full evaluation."""
+    base = EnvConfig(sim=SimConfig(hand_model=hand))
+    result = simulate_gains(kp, kd, tuning_motion(motion_seed, hand), steps, base)
     return control_error_of(result, kp, kd), result
