@@ -42,12 +42,27 @@ import numpy as np
 
 from sila_core.learning import TrainConfig
 from sila_core.learning.algorithms import EnvFactory, build_model, local_vec_env, make_vec_env
-from sila_core.motion import load_motion, shipped_motion_path
+from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS
+from sila_core.motion import ReferenceMotion, load_motion, random_motion, shipped_motion_path
 
 MOTION = "A"
+HAND = DEFAULT_HAND_MODEL  # --hand-model
+
+
+def _motion() -> ReferenceMotion:
+    """SiLa's letter A on the paper's hand; a smooth random motion on another."""
+    return load_motion(shipped_motion_path(MOTION)) if HAND == DEFAULT_HAND_MODEL else random_motion(0, hand=HAND)
+
+
+def _on_hand(config: TrainConfig) -> TrainConfig:
+    return replace(config, env=replace(config.env, sim=replace(config.env.sim, hand_model=HAND)))
 
 
 def variant_config(name: str) -> TrainConfig:
+    return _on_hand(_variant_config(name))
+
+
+def _variant_config(name: str) -> TrainConfig:
     if name == "ppo-tanh-64":
         from ppo_learner_size import design_overrides  # this folder is on sys.path when the script runs
 
@@ -67,9 +82,10 @@ def variant_config(name: str) -> TrainConfig:
 def bare_rate(steps: int = 3000) -> float:
     from env_throughput import bare_loop  # this folder is on sys.path when the script runs
 
-    from sila_core.env import ImitationEnv
+    from sila_core.env import EnvConfig, ImitationEnv
+    from sila_core.sim import SimConfig
 
-    env = ImitationEnv(load_motion(shipped_motion_path(MOTION)))
+    env = ImitationEnv(_motion(), EnvConfig(sim=SimConfig(hand_model=HAND)))
     env.reset(seed=0)
     try:
         return max(bare_loop(env, steps) for _ in range(3))
@@ -79,7 +95,7 @@ def bare_rate(steps: int = 3000) -> float:
 
 def env_rate(config: TrainConfig, seconds: float) -> float:
     env_config = config.env if config.train_reward is None else replace(config.env, reward=config.train_reward)
-    env = EnvFactory(load_motion(shipped_motion_path(MOTION)), env_config, config.policy_features,
+    env = EnvFactory(_motion(), env_config, config.policy_features,
                      config.reward_offset, config.train_velocity_window)()
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     env.reset(seed=0)
@@ -95,7 +111,7 @@ def env_rate(config: TrainConfig, seconds: float) -> float:
 
 
 def vec_rate(config: TrainConfig, workers: int, seconds: float) -> float:
-    venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)  # async: the worker's envs
+    venv = local_vec_env(config, _motion(), workers)  # async: the worker's envs
     try:
         venv.reset()
         actions = np.zeros((config.n_envs, *venv.action_space.shape), dtype=np.float32)
@@ -113,7 +129,7 @@ def train_rate(config: TrainConfig, workers: int, seconds: float) -> float:
     import torch
 
     torch.set_num_threads(1)  # as sila_core.learning.train does
-    venv = make_vec_env(config, load_motion(shipped_motion_path(MOTION)), workers)
+    venv = make_vec_env(config, _motion(), workers)
     try:
         model = build_model(config, venv)
         if config.algo == "ppo":
@@ -145,7 +161,7 @@ def learner_us(config: TrainConfig, seconds: float) -> float:
     import torch.nn.functional as F
 
     torch.set_num_threads(1)
-    venv = local_vec_env(config, load_motion(shipped_motion_path(MOTION)), 0)
+    venv = local_vec_env(config, _motion(), 0)
     try:
         model = build_model(config, venv)
     finally:
@@ -232,7 +248,12 @@ def main() -> None:
     ap.add_argument("--algos", nargs="+", default=["ppo", "ppo-sync", "sac", "sac-sync", "sac-sb3"], choices=["ppo", "ppo-sync", "sac", "sac-sync", "sac-sb3", "sac-64x64", "ppo-tanh-64"])
     ap.add_argument("--workers", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--sac-networks", nargs="*", default=[], metavar="ACTOR/CRITICS")
+    ap.add_argument("--hand-model", choices=HAND_MODELS, default=DEFAULT_HAND_MODEL,
+                    help="the hand (default paper15; another hand trains on a random motion of its own)")
     args = ap.parse_args()
+    global HAND
+    HAND = args.hand_model
+    print(f"hand model {HAND}")
     try:  # a malformed one fails before any timing
         networks = {spec: sac_network(spec) for spec in args.sac_networks}
     except ValueError as e:
@@ -289,7 +310,7 @@ def main() -> None:
               f"(env {env_us:.0f} us per step):")
         print(f"{'actor/critics':>16} {'learner us':>11} {'best train/env':>15}")
         for spec, overrides in networks.items():
-            config = TrainConfig.from_preset("sac", "fast", **overrides)
+            config = _on_hand(TrainConfig.from_preset("sac", "fast", **overrides))
             us = min(learner_us(config, args.seconds / 2) for _ in range(args.rounds))
             print(f"{spec:>16} {us:>11.0f} {env_us / (env_us + us):>15.2f}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
