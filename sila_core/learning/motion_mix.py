@@ -63,17 +63,17 @@ class MotionMix:
             data["string_length"] = tuple(data["string_length"])
         return cls(**data)
 
-    def sample(self, rng: np.random.Generator) -> ReferenceMotion:
+    def sample(self, rng: np.random.Generator, hand: str = "paper15") -> ReferenceMotion:
         p = np.array([self.words, self.strings, self.curves], dtype=np.float64)
         kind = int(rng.choice(3, p=p / p.sum()))
         if kind == 2:
-            return random_motion(int(rng.integers(2**31)))
+            return random_motion(int(rng.integers(2**31)), hand=hand)
         if kind == 0:
             text = str(TRAINING[int(rng.integers(len(TRAINING)))])
         else:
             n = int(rng.integers(self.string_length[0], self.string_length[1] + 1))
             text = "".join(_CHARS[int(i)] for i in rng.integers(len(_CHARS), size=n))
-        return compose(text, SpellingConfig(rate=float(rng.uniform(self.rate_low, self.rate_high))))
+        return compose(text, SpellingConfig(rate=float(rng.uniform(self.rate_low, self.rate_high))), hand)
 
 
 class MotionResampler(gym.Wrapper):
@@ -88,7 +88,8 @@ class MotionResampler(gym.Wrapper):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict]:
         if seed is not None:
             self._rng = np.random.default_rng([seed, 0x5117A])
-        self.env.unwrapped.motion = self.mix.sample(self._rng)
+        base = self.env.unwrapped
+        base.motion = self.mix.sample(self._rng, base.hand.name)
         return self.env.reset(seed=seed, options=options)
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
