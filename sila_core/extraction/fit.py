@@ -192,6 +192,34 @@ def _relative(beta: float) -> np.ndarray:
     return d
 
 
+@dataclass(frozen=True)
+class ResidualWeights:
+    """One frame's residual weights (`FitConfig`'s noise figures inverted), shared by every hand's fit.
+
+    image: image residual weight, per image unit (image units -> metres on the hand, fixed for the
+    frame from the start's scales, then / image noise); world (3,): per metre in x, y, depth;
+    prior: per radian, 0 without a prior; image_relative, world_relative (21, 21): `_relative`.
+    """
+
+    image: float
+    world: np.ndarray
+    prior: float
+    image_relative: np.ndarray
+    world_relative: np.ndarray
+
+
+def residual_weights(config: FitConfig, world_scale: float, image_scale: float, has_prior: bool) -> ResidualWeights:
+    to_m = float(world_scale / image_scale) if image_scale > 0 else 1.0
+    k2 = config.knuckle_offset_m**2
+    return ResidualWeights(
+        image=to_m / config.image_noise_m,
+        world=np.array([1 / config.world_xy_noise_m, 1 / config.world_xy_noise_m, 1 / config.world_z_noise_m]),
+        prior=1.0 / config.prior_rad if (has_prior and config.prior_rad > 0) else 0.0,
+        image_relative=_relative(k2 / (k2 + config.image_noise_m**2)),
+        world_relative=_relative(k2 / (k2 + config.world_xy_noise_m**2)),
+    )
+
+
 # Parameter layout: q (15) | w (3, rotation vector) | s_w | t_w (3) | s_i | t_i (2)
 _Q, _W, _SW, _TW, _SI, _TI = slice(0, 15), slice(15, 18), 18, slice(19, 22), 22, slice(23, 25)
 NUM_PARAMS = 25
@@ -228,21 +256,14 @@ def fit_frame(
     """Fit one frame (right-hand geometry). world (21, 3) metres; image_xy (21, 2) in units
     equal on both axes; start (25,) parameters; prior (15,) angles to stay near, or None."""
     sk = skeleton()
-    # Image units -> metres on the hand, fixed for this frame from the start's scales.
-    to_m = float(start[_SW] / start[_SI]) if start[_SI] > 0 else 1.0
-    w_img = to_m / config.image_noise_m
-    w_world = np.array([1 / config.world_xy_noise_m, 1 / config.world_xy_noise_m, 1 / config.world_z_noise_m])
-    w_prior = 1.0 / config.prior_rad if (prior is not None and config.prior_rad > 0) else 0.0
+    w = residual_weights(config, start[_SW], start[_SI], prior is not None)
+    w_img, w_world, w_prior, rel_i, rel_w = w.image, w.world, w.prior, w.image_relative, w.world_relative
     n_res = NUM_LANDMARKS * 5 + (NUM_JOINTS if w_prior else 0)
 
     def parts(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         x, dx = sk.points_and_jacobian(p[_Q])
         r = rotation(p[_W])
         return x, dx, r, x @ r.T
-
-    k2 = config.knuckle_offset_m**2
-    rel_i = _relative(k2 / (k2 + config.image_noise_m**2))
-    rel_w = _relative(k2 / (k2 + config.world_xy_noise_m**2))
 
     def fun(p: np.ndarray) -> np.ndarray:
         x, _, r, rx = parts(p)
