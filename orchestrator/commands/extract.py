@@ -21,10 +21,11 @@ from sila_core.extraction.pipeline import (
     input_kind,
     iter_video_frames,
     read_image,
+    readout_text,
 )
 from sila_core.extraction.smoothing import OneEuroConfig, TrimConfig
+from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS
 from sila_core.motion.letters import StaticMotionTiming
-from sila_core.motion.readout import format_readout, read_motion
 
 # FFmpeg's own log lines would follow our one-line errors (see capture).
 os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
@@ -51,6 +52,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=d.method,
         help=f"angles: fit = the SiLa hand fitted to image and world landmarks, vectors = from bone vectors "
         f"(default {d.method})",
+    )
+    p.add_argument(
+        "--hand-model",
+        choices=HAND_MODELS,
+        default=d.hand_model,
+        help=f"the hand model the motion is for (default {d.hand_model}; human23 fits its wrist, forearm, "
+        "abduction and opposition, with the forearm assumed upright and the signer facing the camera)",
     )
     p.add_argument(
         "--read",
@@ -154,6 +162,9 @@ def run(args: argparse.Namespace) -> int:
     kind = input_kind(src)  # missing file / empty folder fail here, before anything else
     out = check_output_path(args.out)
     writer = None
+    if args.record is not None and args.hand_model != DEFAULT_HAND_MODEL:
+        raise ExtractionError(f"{args.record}: --record draws {DEFAULT_HAND_MODEL}'s 15 angles, not yet "
+                              f"--hand-model {args.hand_model}'s")
     if args.record is not None:
         writer = _recording_writer()
         if writer is None:
@@ -179,6 +190,7 @@ def run(args: argparse.Namespace) -> int:
         detector=DetectorConfig(max_num_hands=args.max_hands),
         method=args.method,
         feasible=args.feasible,
+        hand_model=args.hand_model,
     )
     unit = "frames" if kind == "video" else "images"
     started = time.monotonic()
@@ -186,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.monotonic() - started
     # The pipeline put the read-out in the motion's metadata; the same reading, as text, goes
     # into the recording and (with --read) to stdout.
-    readout = format_readout(result.motion.name, read_motion(result.motion, config.readout), config.readout)
+    readout = readout_text(result.motion, config)
     if writer is not None:
         try:
             _write_recording(args.record, result, writer, readout)

@@ -24,6 +24,7 @@ import numpy as np
 from sila_core.errors import ConfigError, ExtractionError
 from sila_core.extraction.angles import NUM_LANDMARKS, angles_from_landmarks
 from sila_core.extraction.fit import METHODS, FitConfig, fit_series
+from sila_core.extraction.fit_tree import CAMERA_TO_ROOT, WRIST_JOINTS, fit_tree_series
 from sila_core.extraction.holds import HandSeries, choose_signing_hand
 from sila_core.extraction.mediapipe_hands import DetectorConfig, HandDetection, HandDetector
 from sila_core.extraction.smoothing import (
@@ -36,10 +37,11 @@ from sila_core.extraction.smoothing import (
     resample,
 )
 from sila_core.model.hand import NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, check_hand_model, hand_model
 from sila_core.motion import ReferenceMotion
 from sila_core.motion.holds import HoldConfig
 from sila_core.motion.letters import StaticMotionTiming, static_shape_motion
-from sila_core.motion.readout import ReadoutConfig, read_motion, readout_json
+from sila_core.motion.readout import ReadoutConfig, format_readout, read_motion, readout_json
 from sila_core.sim.contact import ProjectionConfig, project_frames
 
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff"})
@@ -69,6 +71,10 @@ class ExtractionConfig:
     feasible: take every frame to the nearest pose the SiLa hand can take without its fingers
     passing through each other (`sila_core.sim.contact.project`): a real hand's touching
     fingers, fitted onto this hand's thicker capsules, can overlap on it.
+    hand_model: the hand the motion is for (`sila_core.model.hands`): `paper15` (the default,
+    fitted by `fit.py` or read by the vector method) or `human23` (its wrist, forearm,
+    abduction and opposition fitted by `fit_tree.py`, the camera's rotation to its root fixed;
+    the fit method only, no contact projection, no read-out library yet).
     """
 
     hand: str = "auto"
@@ -86,8 +92,17 @@ class ExtractionConfig:
     fit: FitConfig = field(default_factory=FitConfig)
     readout: ReadoutConfig = field(default_factory=ReadoutConfig)
     feasible: bool = False
+    hand_model: str = DEFAULT_HAND_MODEL
 
     def __post_init__(self) -> None:
+        check_hand_model(self.hand_model)
+        if self.hand_model != DEFAULT_HAND_MODEL:
+            if self.method != "fit":
+                raise ConfigError(f"ExtractionConfig.method = {self.method!r}: hand model {self.hand_model!r} takes "
+                                  f"the fit only (the vector method reads {DEFAULT_HAND_MODEL}'s 15 angles)")
+            if self.feasible:
+                raise ConfigError(f"ExtractionConfig.feasible: the contact projection is {DEFAULT_HAND_MODEL}'s only, "
+                                  f"not hand model {self.hand_model!r}'s")
         if not isinstance(self.feasible, bool):
             raise ConfigError(f"ExtractionConfig.feasible = {self.feasible!r}, expected true or false")
         if self.method not in METHODS:
@@ -109,9 +124,9 @@ class ExtractionResult:
     """The motion and the per-frame (or per-image) series it came from.
 
     Series have one row per video frame or image: detected (T,) bool; image_landmarks (T, 21, 3)
-    normalised image coordinates; world_landmarks (T, 21, 3) metres; raw_angles (T, 15); NaN
-    where the chosen hand was not detected. smoothed_angles (T, 15) at the video's rate, NaN
-    outside the kept part (None for images).
+    normalised image coordinates; world_landmarks (T, 21, 3) metres; raw_angles (T, n), the
+    hand model's n joints (15 on paper15); NaN where the chosen hand was not detected.
+    smoothed_angles (T, n) at the video's rate, NaN outside the kept part (None for images).
     """
 
     motion: ReferenceMotion
@@ -414,13 +429,13 @@ def motion_from_detections(
         raise _rate_error(path, detected, n, "frames", config.min_detection_rate, config.hand)
     if config.method == "fit":
         image_xy = track.image_landmarks[..., :2] * np.array([aspect, 1.0])
-        fitted = fit_series(track.world_landmarks, image_xy, track.right, config.fit, sequential=True)
+        fitted = _fit(track.world_landmarks, image_xy, track.right, config, sequential=True)
         track = dataclasses.replace(track, raw_angles=fitted)
     filled, valid = fill_gaps(track.raw_angles, track.detected, int(round(config.max_gap_s * fps)))
     start, stop = longest_valid_run(valid)
     if stop - start < 2:
         raise ExtractionError(f"{path}: no two consecutive frames with the hand, expected a continuous detection")
-    smoothed_run = np.clip(one_euro(filled[start:stop], fps, config.smoothing), 0.0, 2.0)
+    smoothed_run = _clip(one_euro(filled[start:stop], fps, config.smoothing), config.hand_model)
     smoothed = np.full_like(track.raw_angles, np.nan)
     smoothed[start:stop] = smoothed_run
     kept = (start, stop)
@@ -430,7 +445,7 @@ def motion_from_detections(
     series = smoothed[kept[0] : kept[1]]
     if series.shape[0] < 2:
         raise ExtractionError(f"{path}: the moving part is shorter than 2 frames, expected a motion")
-    angles = np.clip(resample(series, fps, config.fps), 0.0, 2.0)
+    angles = _clip(resample(series, fps, config.fps), config.hand_model)
     gaps_filled = int(valid[start:stop].sum() - track.detected[start:stop].sum())
     metadata = {
         "kind": "video",
@@ -451,7 +466,8 @@ def motion_from_detections(
         "extractor": f"mediapipe hands 0.10.14, model_complexity {config.detector.model_complexity}, world landmarks",
         "angles_method": _method_note(config),
     }
-    motion = _with_readout(ReferenceMotion(path.stem, angles, 1.0 / config.fps, config.loop, str(path), metadata), config)
+    motion = _with_readout(ReferenceMotion(path.stem, angles, 1.0 / config.fps, config.loop, str(path), metadata,
+                                           config.hand_model), config)
     return ExtractionResult(
         motion=motion,
         kind="video",
@@ -488,7 +504,34 @@ def detect_images(
     return out
 
 
+def _fit(world: np.ndarray, image_xy: np.ndarray, right: bool, config: ExtractionConfig, sequential: bool) -> np.ndarray:
+    """(T, n) fitted angles of the configured hand model."""
+    if config.hand_model == DEFAULT_HAND_MODEL:
+        return fit_series(world, image_xy, right, config.fit, sequential=sequential)
+    return fit_tree_series(config.hand_model, world, image_xy, right, config.fit, sequential=sequential).angles
+
+
+def _clip(angles: np.ndarray, model: str) -> np.ndarray:
+    if model == DEFAULT_HAND_MODEL:
+        return np.clip(angles, 0.0, 2.0)
+    spec = hand_model(model)
+    return np.clip(angles, spec.lower, spec.upper)
+
+
+NO_READOUT = "no read-out: the read-out's library is {paper15}'s; none for hand model {model} yet"
+
+
+def readout_text(motion: ReferenceMotion, config: ExtractionConfig) -> str:
+    """The read-out of an extracted motion as text (what `--read` prints and `--record` stores)."""
+    if motion.hand_model != DEFAULT_HAND_MODEL:
+        return f"{motion.name}: " + NO_READOUT.format(paper15=DEFAULT_HAND_MODEL, model=motion.hand_model)
+    return format_readout(motion.name, read_motion(motion, config.readout), config.readout)
+
+
 def _with_readout(motion: ReferenceMotion, config: ExtractionConfig) -> ReferenceMotion:
+    if motion.hand_model != DEFAULT_HAND_MODEL:
+        note = NO_READOUT.format(paper15=DEFAULT_HAND_MODEL, model=motion.hand_model)
+        return dataclasses.replace(motion, metadata={**motion.metadata, "readout": note})
     if config.feasible:
         angles, moved = project_frames(motion.angles)
         note = (
@@ -501,21 +544,34 @@ def _with_readout(motion: ReferenceMotion, config: ExtractionConfig) -> Referenc
 
 
 def _method_note(config: ExtractionConfig) -> str:
+    if config.method == "fit" and config.hand_model != DEFAULT_HAND_MODEL:
+        rows = "; ".join(" ".join(f"{v:g}" for v in row) for row in CAMERA_TO_ROOT)
+        return (f"fit of hand model {config.hand_model}: " + config.fit.describe().replace("the SiLa hand", config.hand_model)
+                + f"; forearm upright, signer facing the camera: root = [{rows}] camera (MediaPipe x right, y down, "
+                f"z away), only scale and offset free")
     if config.method == "fit":
         return "fit: " + config.fit.describe()
     return "vectors: each joint from two world-landmark bone vectors"
 
 
-def detection_angles(d: HandDetection, method: str = "fit", fit: FitConfig = FitConfig()) -> np.ndarray:
-    """15 angles of one detection in one image, by either method."""
+def detection_angles(
+    d: HandDetection, method: str = "fit", fit: FitConfig = FitConfig(), hand_model: str = DEFAULT_HAND_MODEL
+) -> np.ndarray:
+    """The hand model's angles (15 on paper15) of one detection in one image, by either method."""
     if method == "vectors":
         return angles_from_landmarks(d.world_landmarks, right=d.right_geometry)
     xy = d.image_landmarks[None, :, :2] * np.array([d.image_aspect, 1.0])
+    if hand_model != DEFAULT_HAND_MODEL:
+        return fit_tree_series(hand_model, d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False).angles[0]
     return fit_series(d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False)[0]
 
 
 def image_angles(
-    dets: list[HandDetection], hand: str, method: str = "fit", fit: FitConfig = FitConfig()
+    dets: list[HandDetection],
+    hand: str,
+    method: str = "fit",
+    fit: FitConfig = FitConfig(),
+    hand_model: str = DEFAULT_HAND_MODEL,
 ) -> tuple[np.ndarray | None, str | None]:
     """Angles of the chosen hand in one image (auto: the larger) and which hand it was."""
     if hand != "auto":
@@ -524,7 +580,7 @@ def image_angles(
         d = max(dets, key=lambda d: d.image_area) if dets else None
     if d is None:
         return None, None
-    return detection_angles(d, method, fit), ("right" if d.right_geometry else "left")
+    return detection_angles(d, method, fit, hand_model), ("right" if d.right_geometry else "left")
 
 
 def extract_images(
@@ -537,12 +593,12 @@ def extract_images(
         raise ExtractionError(f"{path}: empty folder, expected images ({', '.join(sorted(IMAGE_SUFFIXES))})")
     per_image = detect_images(paths, config, progress)
     n = len(paths)
-    angles = np.full((n, NUM_JOINTS), np.nan)
+    angles = np.full((n, hand_model(config.hand_model).num_joints), np.nan)
     image_lm = np.full((n, NUM_LANDMARKS, 3), np.nan)
     world_lm = np.full((n, NUM_LANDMARKS, 3), np.nan)
     hands: list[str] = []
     for i, dets in enumerate(per_image):
-        a, h = image_angles(dets, config.hand, config.method, config.fit)
+        a, h = image_angles(dets, config.hand, config.method, config.fit, config.hand_model)
         if a is None:
             continue
         d = _pick(dets, h == "right")
@@ -589,7 +645,17 @@ def extract_images(
         "extractor": f"mediapipe hands 0.10.14 (static images), model_complexity {config.detector.model_complexity}, world landmarks",
         "angles_method": _method_note(config),
     }
-    motion = _with_readout(static_shape_motion(shape, path.stem, timing, source=str(path), metadata=metadata), config)
+    if config.hand_model == DEFAULT_HAND_MODEL:
+        static = static_shape_motion(shape, path.stem, timing, source=str(path), metadata=metadata)
+    else:
+        # Open: the fingers and thumb straight (0), the forearm and wrist as in the shape.
+        names = hand_model(config.hand_model).joint_names
+        wrist = [names.index(j) for j in WRIST_JOINTS]
+        open_hand = np.zeros(len(names))
+        open_hand[wrist] = shape[wrist]
+        metadata["open_hand"] = "fingers and thumb at 0, forearm and wrist as in the shape"
+        static = static_shape_motion(shape, path.stem, timing, open_hand, str(path), metadata, config.hand_model)
+    motion = _with_readout(static, config)
     return ExtractionResult(
         motion=motion,
         kind="images",

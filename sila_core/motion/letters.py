@@ -28,6 +28,7 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 from sila_core.motion import SHIPPED_MOTION_DIR, ReferenceMotion
 
 LETTERS: tuple[str, ...] = ("A", "B", "C", "D", "E", "F")
@@ -122,13 +123,20 @@ def static_shape_motion(
     open_hand: np.ndarray = OPEN_HAND,
     source: str = "",
     metadata: dict[str, str] | None = None,
+    hand: str = DEFAULT_HAND_MODEL,
 ) -> ReferenceMotion:
-    """Open hand -> smooth transition -> hold `shape` -> smooth return -> open hand."""
+    """Open hand -> smooth transition -> hold `shape` -> smooth return -> open hand, for hand model
+    `hand` (its joints; another hand than paper15 needs its own `open_hand`)."""
     shape = np.asarray(shape, dtype=np.float64)
     open_hand = np.asarray(open_hand, dtype=np.float64)
-    if shape.shape != (NUM_JOINTS,) or open_hand.shape != (NUM_JOINTS,):
-        raise ConfigError(f"{name}: handshape has shape {shape.shape}, expected ({NUM_JOINTS},)")
-    shape = np.clip(shape, JOINT_LOWER, JOINT_UPPER)
+    spec = hand_model(hand)
+    n = spec.num_joints
+    if shape.shape != (n,) or open_hand.shape != (n,):
+        raise ConfigError(f"{name}: handshape has shape {shape.shape}, expected ({n},)")
+    if hand == DEFAULT_HAND_MODEL:
+        shape = np.clip(shape, JOINT_LOWER, JOINT_UPPER)
+    else:
+        shape = np.clip(shape, spec.lower, spec.upper)
     fd = timing.frame_duration
     t1 = timing.open_s
     t2 = t1 + timing.transition_s
@@ -149,7 +157,7 @@ def static_shape_motion(
         w = np.where(times >= t3, 0.0, w)
     w[-1] = 0.0  # end exactly on the open hand: the loop wraps onto frame 0
     angles = open_hand[None, :] + w[:, None] * (shape - open_hand)[None, :]
-    return ReferenceMotion(name, angles, fd, True, source, dict(metadata or {}))
+    return ReferenceMotion(name, angles, fd, True, source, dict(metadata or {}), hand)
 
 
 def letter_motion(letter: str, timing: StaticMotionTiming = StaticMotionTiming()) -> ReferenceMotion:
