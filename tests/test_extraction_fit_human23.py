@@ -159,3 +159,25 @@ def test_config_refuses_what_human23_lacks() -> None:
     with pytest.raises(ConfigError, match="contact projection"):
         ExtractionConfig(hand_model=HAND, feasible=True)
     assert ExtractionConfig().hand_model == "paper15"
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [(["--record", "r.rrd"], "--record draws paper15's 15 angles"), (["--method", "vectors"], "fit only"),
+     (["--hand-model", "paper16"], "invalid choice")],
+)
+def test_cli_hand_model_refusals(extra: list[str], message: str, tmp_path, capsys: pytest.CaptureFixture[str]) -> None:  # noqa: ANN001
+    import cv2  # noqa: PLC0415
+
+    from orchestrator.cli import main  # noqa: PLC0415
+
+    image = tmp_path / "hand.png"
+    cv2.imwrite(str(image), np.full((32, 32, 3), 200, dtype=np.uint8))
+    out = tmp_path / "m.parquet"
+    extra = [str(tmp_path / e) if e.endswith(".rrd") else e for e in extra]
+    argv = ["extract", str(image), "--out", str(out), "--quiet"]
+    argv += extra if "--hand-model" in extra else ["--hand-model", HAND, *extra]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert not out.exists()

@@ -337,6 +337,42 @@ def fit_frame(
     return FrameFit(np.clip(p[_Q], JOINT_LOWER, JOINT_UPPER), p, cost)
 
 
+def fitted_landmarks(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The fitted hand's world (21, 3) and image (21, 2) landmarks for a solution's parameters."""
+    rx = skeleton().points(params[_Q]) @ rotation(params[_W]).T
+    return params[_SW] * rx + params[_TW], params[_SI] * rx[:, :2] + params[_TI]
+
+
+def fit_frames(
+    world: np.ndarray,
+    image_xy: np.ndarray,
+    right: bool = True,
+    config: FitConfig = FitConfig(),
+    sequential: bool = True,
+) -> list[FrameFit | None]:
+    """Each frame's `FrameFit` (None where a landmark is missing), in right-hand geometry; see
+    `fit_series`."""
+    world = np.asarray(world, dtype=np.float64)
+    image_xy = np.asarray(image_xy, dtype=np.float64)
+    if not right:
+        world, image_xy = mirror(world), image_xy * np.array([-1.0, 1.0])
+    out: list[FrameFit | None] = []
+    prev: FrameFit | None = None
+    for i in range(world.shape[0]):
+        if not (np.all(np.isfinite(world[i])) and np.all(np.isfinite(image_xy[i]))):
+            prev = None  # a gap: start afresh after it
+            out.append(None)
+            continue
+        if prev is None or not sequential:
+            start = initial_params(world[i], image_xy[i], angles_from_landmarks(world[i]))
+            prior = None
+        else:
+            start, prior = prev.params, prev.angles
+        prev = fit_frame(world[i], image_xy[i], start, config, prior)
+        out.append(prev)
+    return out
+
+
 def fit_series(
     world: np.ndarray,
     image_xy: np.ndarray,
@@ -347,21 +383,9 @@ def fit_series(
     """(T, 15) fitted angles for (T, 21, 3) world and (T, 21, 2) image landmarks (NaN rows
     give NaN). sequential: a video (warm start and prior from the previous detected frame);
     False: independent images, each started from its vector-method angles."""
-    world = np.asarray(world, dtype=np.float64)
-    image_xy = np.asarray(image_xy, dtype=np.float64)
-    if not right:
-        world, image_xy = mirror(world), image_xy * np.array([-1.0, 1.0])
-    out = np.full((world.shape[0], NUM_JOINTS), np.nan)
-    prev: FrameFit | None = None
-    for i in range(world.shape[0]):
-        if not (np.all(np.isfinite(world[i])) and np.all(np.isfinite(image_xy[i]))):
-            prev = None  # a gap: start afresh after it
-            continue
-        if prev is None or not sequential:
-            start = initial_params(world[i], image_xy[i], angles_from_landmarks(world[i]))
-            prior = None
-        else:
-            start, prior = prev.params, prev.angles
-        prev = fit_frame(world[i], image_xy[i], start, config, prior)
-        out[i] = prev.angles
+    fits = fit_frames(world, image_xy, right, config, sequential)
+    out = np.full((len(fits), NUM_JOINTS), np.nan)
+    for i, f in enumerate(fits):
+        if f is not None:
+            out[i] = f.angles
     return out
