@@ -518,7 +518,7 @@ def _clip(angles: np.ndarray, model: str) -> np.ndarray:
     return np.clip(angles, spec.lower, spec.upper)
 
 
-NO_READOUT = "no read-out: the read-out's library is {paper15}'s; none for hand model {model} yet"
+NO_READOUT = "no read-out: sila_core.motion.readout reads {paper15}'s angles, not yet hand model {model}'s"
 
 
 def readout_text(motion: ReferenceMotion, config: ExtractionConfig) -> str:
