@@ -181,3 +181,38 @@ def test_cli_hand_model_refusals(extra: list[str], message: str, tmp_path, capsy
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err, err
     assert not out.exists()
+
+
+def test_real_photos_fit_closer_on_human23(shared_data) -> None:  # noqa: ANN001
+    """The 20 photos of the digit 5 (all detected): a static human23 motion, fingers open, and the
+    fitted landmarks nearer MediaPipe's than paper15's are (benchmarks/extraction_hands.py measured,
+    2026-12-23, on these 20: world RMS median 19.2 mm against 23.8; image 6.4 against 9.9)."""
+    from sila_core.extraction.fit import fit_frames  # noqa: PLC0415
+    from sila_core.extraction.fit import fitted_landmarks as paper15_landmarks  # noqa: PLC0415
+    from sila_core.extraction.fit_tree import to_camera_right  # noqa: PLC0415
+    from sila_core.extraction.pipeline import extract_images  # noqa: PLC0415
+
+    folder = shared_data / "images" / "asl_digits" / "Dataset" / "5"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not found")
+    result = extract_images(folder, ExtractionConfig(hand_model=HAND))
+    m = result.motion
+    assert m.hand_model == HAND and m.angles.shape[1] == 23 and result.detection_rate == 1.0
+    shape = np.array([float(v) for v in m.metadata["shape_angles"].split()])
+    names = m.joint_names
+    finger_flexion = [shape[names.index(f"{f}_{j}")] for f in ("index", "middle", "ring", "pinky") for j in ("pip", "dip")]
+    assert max(finger_flexion) < 0.5, finger_flexion
+    sk = tree_skeleton(HAND)
+    rms = {"paper15": [], HAND: []}
+    for i in np.flatnonzero(result.detected):
+        world = result.world_landmarks[i][None]
+        xy = result.image_landmarks[i, :, :2][None]  # 100x100 photos: aspect 1, no correction
+        right = result.hand == "right"
+        world_r, _ = to_camera_right(world, xy, right)
+        fw = paper15_landmarks(fit_frames(world, xy, right, sequential=False)[0].params)[0]
+        rms["paper15"].append(np.sqrt(((fw - world_r[0]) ** 2).sum(axis=1).mean()))
+        fw = fitted_landmarks(sk, fit_tree_series(HAND, world, xy, right, sequential=False).fits[0].params)[0]
+        rms[HAND].append(np.sqrt(((fw - world_r[0]) ** 2).sum(axis=1).mean()))
+    med = {k: 1e3 * float(np.median(v)) for k, v in rms.items()}
+    print(f"\ndigit 5 photos: world RMS median paper15 {med['paper15']:.1f} mm, human23 {med[HAND]:.1f} mm")
+    assert med[HAND] < med["paper15"]
