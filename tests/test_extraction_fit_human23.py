@@ -4,6 +4,8 @@ assumption, the round trip (random poses within the limits -> landmarks in Media
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -144,7 +146,9 @@ def test_pipeline_writes_a_human23_motion(tmp_path) -> None:  # noqa: ANN001
     result = motion_from_detections(src, per_frame, 25.0, config)
     m = result.motion
     assert m.hand_model == HAND and m.angles.shape[1] == 23 and result.raw_angles.shape == (20, 23)
-    assert "human23" in m.metadata["angles_method"] and "no read-out" in m.metadata["readout"]
+    assert "human23" in m.metadata["angles_method"]
+    readout = json.loads(m.metadata["readout"])
+    assert readout["hand_model"] == HAND and "V" in readout["library"]  # human23's alphabet (V and 2 one class)
     # Clean landmarks, the default FitConfig (its 8 mm knuckle allowance and 0.3 rad prior): 0.031 rad worst.
     assert np.abs(result.raw_angles - q).max() < 0.06
     saved = load_parquet(m.save(tmp_path / "m.parquet"))

@@ -74,7 +74,7 @@ class ExtractionConfig:
     hand_model: the hand the motion is for (`sila_core.model.hands`): `paper15` (the default,
     fitted by `fit.py` or read by the vector method) or `human23` (its wrist, forearm,
     abduction and opposition fitted by `fit_tree.py`, the camera's rotation to its root fixed;
-    the fit method only, no contact projection, no read-out library yet).
+    the fit method only, no contact projection; read out in its own alphabet by fingertips).
     """
 
     hand: str = "auto"
@@ -518,20 +518,23 @@ def _clip(angles: np.ndarray, model: str) -> np.ndarray:
     return np.clip(angles, spec.lower, spec.upper)
 
 
-NO_READOUT = "no read-out: sila_core.motion.readout reads {paper15}'s angles, not yet hand model {model}'s"
+def readout_config(config: ExtractionConfig) -> ReadoutConfig:
+    """The read-out of a motion for the configured hand: `config.readout` on paper15; on another
+    hand (unless `config.readout` names it already) the same names and holds, read in that hand's
+    alphabet by fingertips (`ReadoutConfig.hand_model`: the angle distance is paper15's)."""
+    r = config.readout
+    if r.hand_model == config.hand_model:
+        return r
+    return dataclasses.replace(r, hand_model=config.hand_model, distance="fingertips")
 
 
 def readout_text(motion: ReferenceMotion, config: ExtractionConfig) -> str:
     """The read-out of an extracted motion as text (what `--read` prints and `--record` stores)."""
-    if motion.hand_model != DEFAULT_HAND_MODEL:
-        return f"{motion.name}: " + NO_READOUT.format(paper15=DEFAULT_HAND_MODEL, model=motion.hand_model)
-    return format_readout(motion.name, read_motion(motion, config.readout), config.readout)
+    r = readout_config(config)
+    return format_readout(motion.name, read_motion(motion, r), r)
 
 
 def _with_readout(motion: ReferenceMotion, config: ExtractionConfig) -> ReferenceMotion:
-    if motion.hand_model != DEFAULT_HAND_MODEL:
-        note = NO_READOUT.format(paper15=DEFAULT_HAND_MODEL, model=motion.hand_model)
-        return dataclasses.replace(motion, metadata={**motion.metadata, "readout": note})
     if config.feasible:
         angles, moved = project_frames(motion.angles)
         note = (
@@ -539,8 +542,9 @@ def _with_readout(motion: ReferenceMotion, config: ExtractionConfig) -> Referenc
             f"(tolerance {ProjectionConfig().tolerance * 1e3:g} mm)"
         )
         motion = dataclasses.replace(motion, angles=angles, metadata={**motion.metadata, "contact_projection": note})
-    held = read_motion(motion, config.readout)
-    return dataclasses.replace(motion, metadata={**motion.metadata, "readout": readout_json(held, config.readout)})
+    r = readout_config(config)
+    held = read_motion(motion, r)
+    return dataclasses.replace(motion, metadata={**motion.metadata, "readout": readout_json(held, r)})
 
 
 def _method_note(config: ExtractionConfig) -> str:
