@@ -13,12 +13,13 @@ hand's landmarks against MediaPipe's:
 
 and the fit's own speed (frames per second of wall clock and of this process's CPU time, MediaPipe
 excluded). On the digit photos it also reads each fitted pose against that hand's digits 0-9 (its
-alphabet, `sila_core.motion.alphabet.alphabet(hand)`): `readout_fingertips`, the nearest digit by
-the RMS fingertip distance in the palm's frame, on both hands (`readout.distances` with
-"fingertips" on paper15, `alphabet_human23.shape_distance_mm` on human23: the handshape, not the
-palm's orientation); and on paper15 `readout_angles`, the extraction's default (calibrated angle)
-distance, whose figure on these photos is in sila_core/extraction/README.md. Writes one CSV row
-per input (and per digit) and hand model.
+alphabet, `sila_core.motion.alphabet.alphabet(hand)`) by the RMS fingertip distance:
+`readout_palm` in the palm's frame (the handshape alone; `alphabet_human23.shape_distance_mm` on
+human23), `readout_root` in the hand's root frame (`readout.classify`, "fingertips": on human23
+the palm's orientation counts too, as the extraction's own read-out of a human23 motion reads; on
+paper15 the root is the palm, so the two agree), and on paper15 `readout_angles`, the extraction's
+default (calibrated angle) distance, whose figure on these photos is in
+sila_core/extraction/README.md. Writes one CSV row per input (and per digit) and hand model.
 
     python benchmarks/extraction_hands.py [--data ../shared/data] [--out docs/results/extraction_hands.csv]
 """
@@ -40,12 +41,14 @@ from sila_core.extraction.fit_tree import fitted_landmarks as tree_landmarks
 from sila_core.extraction.mediapipe_hands import HandDetector
 from sila_core.extraction.pipeline import ExtractionConfig, _choose_track, _detect_video, image_files, read_image
 from sila_core.model.hands import HAND_MODELS
-from sila_core.motion.readout import ReadoutConfig
+from sila_core.motion.alphabet import alphabet
+from sila_core.motion.alphabet_human23 import shape_distance_mm
+from sila_core.motion.readout import ReadoutConfig, classify
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = Path(os.environ.get("SILA_SHARED_DATA", REPO.parent / "shared" / "data"))
 FIELDS = ("source", "hand_model", "frames", "world_rms_mm_median", "world_rms_mm_mean", "world_rms_mm_p90",
-          "image_rms_mm_median", "image_rms_mm_mean", "wrist_at_limit", "readout_fingertips", "readout_angles",
+          "image_rms_mm_median", "image_rms_mm_mean", "wrist_at_limit", "readout_palm", "readout_root", "readout_angles",
           "fit_frames_per_s", "fit_frames_per_cpu_s")
 DIGITS = tuple(str(d) for d in range(10))
 
@@ -84,17 +87,13 @@ def fit_hand(model: str, world: np.ndarray, image_xy: np.ndarray, right: bool, s
 
 def read_digits(model: str, angles: np.ndarray) -> dict[str, list[str]]:
     """The nearest digit of this hand's alphabet for each of (N, n) poses, by each distance."""
+    root = [r.nearest for r in classify(angles, ReadoutConfig(names=DIGITS, distance="fingertips", hand_model=model))]
     if model == "paper15":
-        from sila_core.motion.readout import classify  # noqa: PLC0415
-
-        return {d: [r.nearest for r in classify(angles, ReadoutConfig(names=DIGITS, distance=d))]
-                for d in ("fingertips", "angles")}
-    from sila_core.motion.alphabet import alphabet  # noqa: PLC0415
-    from sila_core.motion.alphabet_human23 import shape_distance_mm  # noqa: PLC0415
-
+        angle = [r.nearest for r in classify(angles, ReadoutConfig(names=DIGITS, distance="angles"))]
+        return {"palm": root, "root": root, "angles": angle}
     lib = alphabet(model)
     dist = np.array([[shape_distance_mm(a, lib[d].angles) for d in DIGITS] for a in angles])
-    return {"fingertips": [DIGITS[k] for k in dist.argmin(axis=1)]}
+    return {"palm": [DIGITS[k] for k in dist.argmin(axis=1)], "root": root}
 
 
 def row(source: str, model: str, w: np.ndarray, i: np.ndarray, lim: np.ndarray, wall: float, cpu: float,
