@@ -153,6 +153,9 @@ def test_pipeline_writes_a_human23_motion(tmp_path) -> None:  # noqa: ANN001
     assert np.abs(result.raw_angles - q).max() < 0.06
     saved = load_parquet(m.save(tmp_path / "m.parquet"))
     assert saved.hand_model == HAND and saved.angles.shape == m.angles.shape
+    from orchestrator.cli import main  # noqa: PLC0415
+
+    assert main(["read", str(tmp_path / "m.parquet")]) == 0  # read in human23's alphabet, by fingertips
 
 
 def test_config_refuses_what_human23_lacks() -> None:

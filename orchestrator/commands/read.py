@@ -23,14 +23,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--distance",
         choices=DISTANCES,
-        default="angles",
-        help="angles (default: calibrated weighted joint angles, for real footage) or fingertips (mm)",
+        default=None,
+        help="angles (default on paper15: calibrated weighted joint angles, for real footage) or fingertips (mm; "
+        "the only one, and the default, on another hand model)",
     )
 
 
 def run(args: argparse.Namespace) -> int:
     motion = load_motion(args.motion)  # MotionError (one line, exit 2) for a missing or bad file
-    config = ReadoutConfig(names=LIBRARIES[args.library], distance=args.distance)
+    distance = args.distance or ("angles" if motion.hand_model == "paper15" else "fingertips")
+    config = ReadoutConfig(names=LIBRARIES[args.library], distance=distance, hand_model=motion.hand_model)
     name = f"{args.motion} ({motion.num_frames} frames at {motion.fps:g} fps)"
     print(format_readout(name, read_motion(motion, config), config))
     return 0
