@@ -243,7 +243,7 @@ def format_readout(name: str, held: Sequence[HeldShape], config: ReadoutConfig =
     """Human-readable lines: one per held shape."""
     if not held:
         return f"read-out of {name}: no held shape (no run where every joint stays steady)"
-    lines = [f"read-out of {name}: {len(held)} held shape(s); distance = {_DESCRIBED[config.distance]}"]
+    lines = [f"read-out of {name}: {len(held)} held shape(s); distance = {_described(config)}"]
     for h in held:
         r = h.reading
         lines.append(
@@ -252,6 +252,12 @@ def format_readout(name: str, held: Sequence[HeldShape], config: ReadoutConfig =
             f"distance {r.distance:.3f}; runner-up {r.runner_up} {r.runner_up_distance:.3f}"
         )
     return "\n".join(lines)
+
+
+def _described(config: ReadoutConfig) -> str:
+    if config.hand_model == DEFAULT_HAND_MODEL:
+        return _DESCRIBED[config.distance]
+    return f"RMS fingertip position difference, {config.hand_model}'s root frame (mm)"
 
 
 def _twins(name: str, config: ReadoutConfig) -> str:
@@ -266,7 +272,7 @@ def readout_json(held: Sequence[HeldShape], config: ReadoutConfig = ReadoutConfi
     return json.dumps(
         {
             "library": list(config.library),
-            "distance": _DESCRIBED[config.distance],
+            "distance": _described(config),
             "hand_model": config.hand_model,
             "weights": dict(zip(JOINT_NAMES, (round(float(v), 3) for v in config.weights), strict=True)),
             "holds": config.holds.describe(),
