@@ -56,16 +56,31 @@ def _spec(tmp_path: Path, name: str, trials: int = 6) -> Path:
     return write_spec(tmp_path, doc)
 
 
-def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
-    spec, out = _spec(tmp_path, "pd-kill"), tmp_path / "out"
-    folder = out / "pd-kill"
-    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 2)
+def test_ctrl_c_then_sigkill_then_resume_loses_and_repeats_no_trial(tmp_path: Path):
+    """One sweep, two trials in flight, interrupted twice: Ctrl-C cancels the running trials and
+    exits 130; the resumed run is SIGKILLed with unrecorded trials running; the next run re-runs
+    exactly those and keeps every finished row. (One sweep for both, not one each: every CLI run
+    starts its own embedded Ray, which is most of this test's time.)"""
+    spec, out = _spec(tmp_path, "pd-int", trials=8), tmp_path / "out"
+    folder = out / "pd-int"
+    storage = f"sqlite:///{folder / 'study.db'}"
+
+    # Ctrl-C: running trials are cancelled, finished rows stay, exit 130 with the one-line hint.
+    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
+    os.kill(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 130, err
+    assert "interrupted: cancelled" in err and "run the same command again to resume" in err
+    kept = {r["trial_id"]: r for r in _rows(folder)}
+    assert 1 <= len(kept) <= 5, "Ctrl-C should stop the sweep well before its end"
+
+    # SIGKILL of the resumed run, two rows further on.
+    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, len(kept) + 2)
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=30)
     before = {r["trial_id"]: r for r in _rows(folder)}
-    assert 2 <= len(before) < 6
-    storage = f"sqlite:///{folder / 'study.db'}"
-    study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
+    assert len(kept) + 2 <= len(before) < 8 and kept.keys() <= before.keys()
+    study = optuna.load_study(study_name="pd-int/bound-1", storage=storage)
     running = {t.user_attrs["sila_trial_id"] for t in study.trials if t.state == TrialState.RUNNING}
     # The driver asks replacements before it writes a row, so the kill leaves unrecorded trials
     # RUNNING. A trial can also be recorded but still RUNNING, if the kill fell between its
@@ -77,31 +92,15 @@ def test_resume_after_sigkill_reruns_only_unfinished_trials(tmp_path: Path):
     assert done.returncode == 0, done.stderr
     after = _rows(folder)
     ids = [r["trial_id"] for r in after]
-    assert len(ids) == 6 and len(set(ids)) == 6, "no row lost or duplicated"
+    assert len(ids) == 8 and len(set(ids)) == 8, "no row lost or duplicated"
     assert all(r["status"] == "complete" for r in after)
     for tid, row in before.items():  # finished trials were kept, not run again
         again = next(r for r in after if r["trial_id"] == tid)
         assert again["ended_at"] == row["ended_at"] and again["kp"] == row["kp"]
     assert unrecorded <= set(ids), "unrecorded running trials are re-run under the same id"
-    study = optuna.load_study(study_name="pd-kill/bound-1", storage=storage)
-    assert sum(t.state == TrialState.COMPLETE for t in study.trials) == 6
+    study = optuna.load_study(study_name="pd-int/bound-1", storage=storage)
+    assert sum(t.state == TrialState.COMPLETE for t in study.trials) == 8
     assert not [t for t in study.trials if t.state in (TrialState.RUNNING, TrialState.WAITING)]
-
-
-def test_ctrl_c_cancels_running_trials_and_exits_nonzero(tmp_path: Path):
-    spec, out = _spec(tmp_path, "pd-int", trials=12), tmp_path / "out"
-    folder = out / "pd-int"
-    proc = _start_and_wait_for_rows(_sweep_cmd(spec, out), folder, 1)
-    os.kill(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=180)
-    assert proc.returncode == 130, err
-    assert "interrupted: cancelled" in err and "run the same command again to resume" in err
-    kept = _rows(folder)
-    assert 1 <= len(kept) < 12
-    done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
-    assert done.returncode == 0, done.stderr
-    ids = [r["trial_id"] for r in _rows(folder)]
-    assert len(ids) == 12 and len(set(ids)) == 12
 
 
 def test_recover_tells_recorded_trials_and_requeues_unrecorded_ones(tmp_path: Path):
