@@ -5,7 +5,8 @@ Two levels:
   trials.parquet, "killed" (a BaseException, which no handler catches) before each storage and
   Parquet write in turn, then resumed; every outcome must equal the uninterrupted run's;
 - the CLI in a subprocess, SIGKILLed and Ctrl-C'd at several row counts, then compared with an
-  uninterrupted run of the same spec.
+  uninterrupted run of the same spec (run in this process, on the session's local Ray: what the
+  CLI runs, without a fifth Ray start).
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ import orchestrator.results as results
 from orchestrator.backends.optuna import OptunaStudy
 from orchestrator.results import TRIALS_FILE, TRIALS_SCHEMA, ResultStore, TrialRecord, read_table, utc_now
 from orchestrator.sources import OptunaSource
+from orchestrator.spec import load_spec
+from orchestrator.sweep import SweepOptions, run_sweep
 
 DISTS = {"kp": FloatDistribution(0.0, 1.0), "kd": FloatDistribution(0.0, 1.0)}
 WRITES = ("create_new_trial", "set_trial_param", "set_trial_state_values", "set_trial_user_attr",
@@ -181,7 +184,7 @@ def _interrupt_at(cmd: list[str], folder: Path, rows: int, sig: int) -> None:
         assert proc.returncode == 130, err
 
 
-def test_cli_resume_after_kills_repeats_no_point_and_finds_the_same_best(tmp_path: Path):
+def test_cli_resume_after_kills_repeats_no_point_and_finds_the_same_best(ray_local, tmp_path: Path):  # noqa: F811
     # 13 trials, one at a time: the first 10 are TPE's random start-up draws, the last 3 its model's
     # proposals, so both phases are resumed. One at a time because with two in flight the order
     # in which trials finish (timing) decides what TPE sees; see optuna_backend.
@@ -190,8 +193,10 @@ def test_cli_resume_after_kills_repeats_no_point_and_finds_the_same_best(tmp_pat
     doc["testing"] = {"trial_delay_s": 0.4}  # so that a trial is running at each interruption
     spec = write_spec(tmp_path, doc)
     ref_out, out = tmp_path / "ref", tmp_path / "out"
-    done = subprocess.run(_cmd(spec, ref_out), capture_output=True, text=True, timeout=TIMEOUT_S)
-    assert done.returncode == 0, done.stderr
+    # The uninterrupted reference: what `sila-orchestrate sweep` runs (orchestrator.commands.sweep),
+    # in this process on the local Ray that is already up, rather than a CLI that starts its own.
+    uninterrupted = run_sweep(load_spec(spec), SweepOptions(out_root=ref_out, recordings="none", quiet=True))
+    assert uninterrupted.complete == 13 and not uninterrupted.resumed
     folder = out / "pd-det"
     for rows, sig in ((2, signal.SIGKILL), (6, signal.SIGINT), (11, signal.SIGKILL)):
         _interrupt_at(_cmd(spec, out), folder, rows, sig)
