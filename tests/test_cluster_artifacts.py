@@ -139,10 +139,11 @@ def test_a_sweep_on_a_two_raylet_cluster_brings_every_file_to_the_driver(tmp_pat
                        "--node-ip-address=127.0.0.1"], head_dir, ray_tmp / "h", tmp_path / "head.log")
     procs = [head]
     try:
-        _wait_for(address, "Node status", 120)  # the head's GCS answers: a worker can join
+        # Hang guards, not timings: on a loaded 2-core host the head took more than 120 s to answer.
+        _wait_for(address, "Node status", 300)  # the head's GCS answers: a worker can join
         procs.append(_ray_start([f"--address={address}", "--num-cpus=1", "--node-ip-address=127.0.0.1"], worker_dir,
                                 ray_tmp / "w", tmp_path / "worker.log"))
-        _wait_for(address, "/1.0 CPU", 120)
+        _wait_for(address, "/1.0 CPU", 300)
         done = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(spec), "--address", address,
                                "--out-root", "out", "--quiet"], cwd=driver, capture_output=True, text=True, timeout=600)
         assert done.returncode == 0, done.stderr[-2000:]
