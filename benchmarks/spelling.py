@@ -8,7 +8,10 @@
 For each word (sila_core.motion.wordlist.HELD_OUT, never used for training), rate and controller
 it composes the word, runs the simulated hand over the word's whole duration, and reports the score
 per 2000 steps (mean reward per step x 2000), the letters read right at their holds, the
-character error rate, and the deepest the hand pressed into itself (self-collision on). Everything is deterministic: a rerun gives the same table.
+character error rate, and the deepest the hand pressed into itself (self-collision on). Letters
+are read by the templates against twin classes (V held as U is right), by the templates against
+the text itself, and by the letter reader trained on real signers (sila_core.reader) against the
+text. Everything is deterministic: a rerun gives the same table.
 
 Writes OUT/spelling_words.parquet (one row per word, rate and controller), OUT/spelling.csv (the
 summary) and OUT/spelling.png (score and error rate against rate, one line per controller).
@@ -48,6 +51,9 @@ def score_word(word: str, rate: float, controller: str, policy: str | None, dist
             "score_per_2000": result.score_per_2000, "letters": len(result.letters),
             "letters_correct": result.letters_correct, "cer": result.character_error_rate,
             "read": result.read_text,
+            "template_right_text": result.template_right_text, "template_cer_text": result.template_cer_text,
+            "human_read": result.human_read_text, "human_right_text": result.human_right_text,
+            "human_cer_text": result.human_cer_text,
             "deepest_contact_mm": 1e3 * float(result.evaluation.trace.penetration.max())}
 
 
@@ -64,6 +70,10 @@ def summarise(rows: list[dict]) -> list[dict]:
                 "score_min": min(r["score_per_2000"] for r in sel),
                 "letter_accuracy": sum(r["letters_correct"] for r in sel) / sum(r["letters"] for r in sel),
                 "cer_mean": statistics.fmean(r["cer"] for r in sel),
+                "template_text_accuracy": sum(r["template_right_text"] for r in sel) / sum(r["letters"] for r in sel),
+                "template_cer_text_mean": statistics.fmean(r["template_cer_text"] for r in sel),
+                "human_text_accuracy": sum(r["human_right_text"] for r in sel) / sum(r["letters"] for r in sel),
+                "human_cer_text_mean": statistics.fmean(r["human_cer_text"] for r in sel),
                 # How far the hand pressed into itself (self-collision on): the deepest over the words,
                 # and the fraction of words beyond the 0.5 mm tolerance of the shapes.
                 "deepest_contact_mm": max(r["deepest_contact_mm"] for r in sel),
@@ -131,13 +141,15 @@ def main() -> None:
     plot(summary, args.out / "spelling.png")
     print(f"{len(words)} held-out words; score per 2000 steps; letters read right ({args.distance} read-out); "
           "character error rate\n")
-    print("| controller | letters/s | score mean | score min | letters read right | CER | deepest contact (mm) | "
+    print("| controller | letters/s | score mean | score min | letters read right (twins) | CER (twins) | "
+          "templates vs text: right | CER | reader of real hands vs text: right | CER | deepest contact (mm) | "
           "words > 0.5 mm |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for s in summary:
         print(f"| {s['controller']} | {s['rate']:g} | {s['score_mean']:.1f} | {s['score_min']:.1f} | "
-              f"{100 * s['letter_accuracy']:.1f}% | {s['cer_mean']:.3f} | {s['deepest_contact_mm']:.2f} | "
-              f"{100 * s['words_over_tolerance']:.0f}% |")
+              f"{100 * s['letter_accuracy']:.1f}% | {s['cer_mean']:.3f} | {100 * s['template_text_accuracy']:.1f}% | "
+              f"{s['template_cer_text_mean']:.3f} | {100 * s['human_text_accuracy']:.1f}% | {s['human_cer_text_mean']:.3f} | "
+              f"{s['deepest_contact_mm']:.2f} | {100 * s['words_over_tolerance']:.0f}% |")
     for other in [c for c in controllers if c != "retargeting"]:
         frac = beats(rows, other, "retargeting")
         if frac:

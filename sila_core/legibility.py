@@ -2,11 +2,21 @@
 
 `spell_score(controller, motion)` runs the word's whole duration with the evaluation protocol,
 scores it per 2000 steps (the mean reward per step x 2000, so words of any length compare with
-the letters' scores), and reads the simulated hand's shape at the end of each letter's hold.
+the letters' scores), and reads the simulated hand's shape at the end of each letter's hold by
+two readers:
+
+- the templates (`sila_core.motion.readout`): the nearest of SiLa's own alphabet shapes. Against
+  twin classes (`letters_correct`, `character_error_rate`) a letter the hand cannot show (V, held
+  as U) counts as right; against the text (`template_right_text`, `template_cer_text`) it does not;
+- the letter reader trained on real signers (`sila_core.reader`): the hand's 21 landmarks by
+  forward kinematics, as a viewer sees them, classified (`human_right_text`, `human_cer_text`),
+  against the text. A digit that ASL writes with a letter's handshape (0 O, 2 V, 6 W, 9 F) is
+  right when read as that letter, for both readers.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +28,7 @@ from sila_core.motion import ReferenceMotion
 from sila_core.motion.alphabet import alphabet
 from sila_core.motion.readout import Reading, ReadoutConfig, classify, reads_as
 from sila_core.motion.words import LetterHold, letter_holds
+from sila_core.reader import HumanReading, LetterReader, default_reader, reader_class, viewer_landmarks
 
 # The pose read for a hold is the mean over its last quarter: the hand has settled by then
 # if it ever will, and a reader sees the shape it arrives at.
@@ -35,6 +46,7 @@ class LetterReading:
     expected: str  # the class the letter is read as (twins share one)
     reading: Reading
     hand_model: str = "paper15"
+    human: HumanReading | None = None  # the letter reader's, where it read the hold
 
     @property
     def read(self) -> str:
@@ -44,6 +56,23 @@ class LetterReading:
     @property
     def correct(self) -> bool:
         return self.read == self.expected
+
+    @property
+    def text_class(self) -> str:
+        """The character as a reader of real hands names it (0, 2, 6, 9 as their ASL letters)."""
+        return reader_class(self.hold.char)
+
+    @property
+    def template_right_text(self) -> bool:
+        return self.reading.nearest == self.text_class
+
+    @property
+    def human_read(self) -> str:
+        return self.human.nearest if self.human is not None else "?"
+
+    @property
+    def human_right_text(self) -> bool:
+        return self.human_read == self.text_class
 
 
 @dataclass(frozen=True)
@@ -68,6 +97,34 @@ class SpellingResult:
     def character_error_rate(self) -> float:
         return edit_distance(self.read_text, self.expected_text) / max(1, len(self.expected_text))
 
+    @property
+    def text_classes(self) -> str:
+        return "".join(r.text_class for r in self.letters)
+
+    @property
+    def template_read_text(self) -> str:
+        return "".join(r.reading.nearest for r in self.letters)
+
+    @property
+    def template_right_text(self) -> int:
+        return sum(r.template_right_text for r in self.letters)
+
+    @property
+    def template_cer_text(self) -> float:
+        return edit_distance(self.template_read_text, self.text_classes) / max(1, len(self.letters))
+
+    @property
+    def human_read_text(self) -> str:
+        return "".join(r.human_read for r in self.letters)
+
+    @property
+    def human_right_text(self) -> int:
+        return sum(r.human_right_text for r in self.letters)
+
+    @property
+    def human_cer_text(self) -> float:
+        return edit_distance(self.human_read_text, self.text_classes) / max(1, len(self.letters))
+
 
 def edit_distance(a: str, b: str) -> int:
     """Levenshtein distance (insertions, deletions, substitutions)."""
@@ -85,9 +142,15 @@ def word_steps(motion: ReferenceMotion, env_config: EnvConfig | None = None) -> 
     return max(1, int(np.floor(motion.duration / dt + 1e-9)))
 
 
+Landmarks = Callable[[np.ndarray], np.ndarray]
+
+
 def read_holds(angles: np.ndarray, times: np.ndarray, holds: list[LetterHold],
-               config: ReadoutConfig = SPELLING_READOUT) -> list[LetterReading]:
-    """Read `angles` (T, 15) at times `times` (T,) over the last part of each hold."""
+               config: ReadoutConfig = SPELLING_READOUT, reader: LetterReader | None = None,
+               landmarks: Landmarks = viewer_landmarks) -> list[LetterReading]:
+    """Read `angles` (T, 15) at times `times` (T,) over the last part of each hold, by the
+    templates and by `reader` (None: the committed one) on `landmarks(poses)`, the hand's 21
+    landmarks in the viewer's frame (the SiLa hand's forward kinematics by default)."""
     poses = []
     for hold in holds:
         start = hold.end - READ_WINDOW * (hold.end - hold.start)
@@ -95,9 +158,13 @@ def read_holds(angles: np.ndarray, times: np.ndarray, holds: list[LetterHold],
         if not mask.any():
             mask = np.abs(times - hold.end) == np.abs(times - hold.end).min()
         poses.append(angles[mask].mean(axis=0))
-    readings = classify(np.array(poses), config) if poses else []
+    if not poses:
+        return []
+    readings = classify(np.array(poses), config)
+    human = (reader or default_reader()).read(landmarks(np.array(poses)))
     table = alphabet(config.hand_model)
-    return [LetterReading(h, table[h.char].reads_as, r, config.hand_model) for h, r in zip(holds, readings, strict=True)]
+    return [LetterReading(h, table[h.char].reads_as, r, config.hand_model, m)
+            for h, r, m in zip(holds, readings, human, strict=True)]
 
 
 def spell_score(controller: Controller, motion: ReferenceMotion, env_config: EnvConfig | None = None,

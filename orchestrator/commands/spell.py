@@ -73,16 +73,29 @@ def _print(result: SpellingResult, text: str, label: str, as_json: bool) -> None
             "score_per_2000": result.score_per_2000, "letters": len(result.letters),
             "letters_correct": result.letters_correct, "character_error_rate": result.character_error_rate,
             "read": result.read_text, "expected": result.expected_text,
+            # Against the text itself, not against twin classes: by the templates and by the
+            # reader trained on real signers.
+            "text_classes": result.text_classes,
+            "templates": {"read": result.template_read_text, "letters_right": result.template_right_text,
+                          "character_error_rate": result.template_cer_text},
+            "human": {"read": result.human_read_text, "letters_right": result.human_right_text,
+                      "character_error_rate": result.human_cer_text},
         }))
         return
     print(f"{label} spells {text!r}: {result.score_per_2000:.1f} per 2000 steps over {result.evaluation.steps} steps")
     print(f"  read {result.read_text!r} (expected classes {result.expected_text!r}): "
           f"{result.letters_correct}/{len(result.letters)} letters, character error rate {result.character_error_rate:.3f}")
+    n = len(result.letters)
+    print(f"  against the text {result.text_classes!r}: templates {result.template_right_text}/{n} "
+          f"(error rate {result.template_cer_text:.3f}); reader of real hands read {result.human_read_text!r}, "
+          f"{result.human_right_text}/{n} (error rate {result.human_cer_text:.3f})")
     unit = SPELLING_READOUT.unit
     for r in result.letters:
         mark = "ok" if r.correct else "MISREAD"
+        human = f"; reader {r.human_read} (p {r.human.probability:.2f})" if r.human is not None else ""
         print(f"  {r.hold.char} at {r.hold.start:.2f}-{r.hold.end:.2f} s: read {r.read} "
-              f"({r.reading.distance:.3g} {unit}; next {r.reading.runner_up} {r.reading.runner_up_distance:.3g} {unit}) {mark}")
+              f"({r.reading.distance:.3g} {unit}; next {r.reading.runner_up} {r.reading.runner_up_distance:.3g} {unit}) {mark}"
+              f"{human}{'' if r.human_right_text else ' (reader: MISREAD)'}")
 
 
 def _record(result: SpellingResult, path: Path, text: str, label: str) -> None:
