@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import os
 import sys
 import time
 from pathlib import Path
 from typing import Any
+
+import cv2
+import numpy as np
 
 from sila_core.errors import ExtractionError, SiLaError
 from sila_core.extraction.fit import METHODS
@@ -21,11 +25,14 @@ from sila_core.extraction.pipeline import (
     input_kind,
     iter_video_frames,
     read_image,
+    readout_config,
     readout_text,
 )
 from sila_core.extraction.smoothing import OneEuroConfig, TrimConfig
 from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS
 from sila_core.motion.letters import StaticMotionTiming
+from sila_core.motion.readout import HeldShape, read_motion
+from sila_core.reader.readout import READERS, format_human_readout, human_readout_json, read_landmark_spans
 
 # FFmpeg's own log lines would follow our one-line errors (see capture).
 os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
@@ -65,6 +72,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="print the handshape read-out (held shapes, nearest named shape, runner-up); it is saved in the "
         "motion's metadata (and the recording) either way",
+    )
+    p.add_argument(
+        "--reader",
+        choices=READERS,
+        default="human",
+        help="who reads the held shapes: human (default: the classifier trained on real signers, on MediaPipe's "
+        "landmarks) or templates (the nearest of SiLa's own alphabet shapes); the templates' read-out is saved "
+        "in the metadata either way",
     )
     p.add_argument("--fps", type=float, default=d.fps, help=f"frame rate of the motion (default {d.fps:g})")
     p.add_argument("--record", type=Path, default=None, help="also write a Rerun recording (FILE.rrd)")
@@ -157,6 +172,34 @@ def _write_recording(path: Path, result: ExtractionResult, writer: Any, readout:
     )
 
 
+def _frame_aspect(result: ExtractionResult) -> np.ndarray:
+    """Each frame's (or image's) width / height: MediaPipe normalises image x and y apart."""
+    if result.kind == "video":
+        cap = cv2.VideoCapture(str(result.source))
+        try:
+            w, h = cap.get(cv2.CAP_PROP_FRAME_WIDTH), cap.get(cv2.CAP_PROP_FRAME_HEIGHT)
+        finally:
+            cap.release()
+        return np.full(result.frames_total, w / h if w > 0 and h > 0 else 1.0)
+    return np.array([(lambda im: im.shape[1] / im.shape[0])(read_image(p)) for p in result.image_paths])
+
+
+def _human_readout(result: ExtractionResult, held: list[HeldShape]) -> list:
+    """The reader on MediaPipe's landmarks: for video, over the source frames of each held shape
+    (the motion starts at the first kept frame, at the motion's own rate); for images, each image."""
+    aspect = _frame_aspect(result)
+    if result.kind == "video":
+        first = int(result.motion.metadata["kept_frames"].split("-")[0])
+        fps = result.source_fps
+        spans = [(first + int(round(h.start_s * fps)), first + int(round(h.end_s * fps)) + 1) for h in held]
+        times = [(h.start_s, h.end_s) for h in held]
+        return read_landmark_spans(result.image_landmarks, result.world_landmarks, aspect, spans, times)
+    spans = [(i, i + 1) for i in range(result.frames_total)]
+    read = read_landmark_spans(result.image_landmarks, result.world_landmarks, aspect, spans, [(0.0, 0.0)] * len(spans))
+    seen = [p.name for p, d in zip(result.image_paths, result.detected, strict=True) if d]
+    return [dataclasses.replace(h, image=name) for h, name in zip(read, seen, strict=True)]
+
+
 def run(args: argparse.Namespace) -> int:
     src: Path = args.input
     kind = input_kind(src)  # missing file / empty folder fail here, before anything else
@@ -199,6 +242,11 @@ def run(args: argparse.Namespace) -> int:
     # The pipeline put the read-out in the motion's metadata; the same reading, as text, goes
     # into the recording and (with --read) to stdout.
     readout = readout_text(result.motion, config)
+    if args.reader == "human":
+        human = _human_readout(result, read_motion(result.motion, readout_config(config)))
+        result = dataclasses.replace(result, motion=dataclasses.replace(
+            result.motion, metadata={**result.motion.metadata, "readout_reader": human_readout_json(human)}))
+        readout = readout + "\n" + format_human_readout(result.motion.name, human)
     if writer is not None:
         try:
             _write_recording(args.record, result, writer, readout)

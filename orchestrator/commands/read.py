@@ -7,6 +7,7 @@ from pathlib import Path
 
 from sila_core.motion import load_motion
 from sila_core.motion.readout import DISTANCES, LIBRARIES, ReadoutConfig, format_readout, read_motion
+from sila_core.reader.readout import READERS, format_human_readout, read_held_angles
 
 NAME = "read"
 HELP = "Print a motion's held handshapes and the nearest named shape of each (Parquet or DeepMimic JSON)."
@@ -29,10 +30,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+    p.add_argument(
+        "--reader",
+        choices=READERS,
+        default="templates",
+        help="templates (default: the nearest of SiLa's own shapes, which reads held-out real photos better from "
+        "their fitted angles) or human (the classifier trained on real signers, on the SiLa hand's landmarks)",
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     motion = load_motion(args.motion)  # MotionError (one line, exit 2) for a missing or bad file
     distance = args.distance or ("angles" if motion.hand_model == "paper15" else "fingertips")
     config = ReadoutConfig(names=LIBRARIES[args.library], distance=distance, hand_model=motion.hand_model)
     name = f"{args.motion} ({motion.num_frames} frames at {motion.fps:g} fps)"
-    print(format_readout(name, read_motion(motion, config), config))
+    held = read_motion(motion, config)
+    if args.reader == "human":
+        print(format_human_readout(name, read_held_angles(held)))
+    else:
+        print(format_readout(name, held, config))
     return 0

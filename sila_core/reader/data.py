@@ -119,11 +119,13 @@ def detect_files(root: Path, files: list[str], progress: bool = False) -> tuple[
 
 
 def _cached(name: str, root: Path, files: list[str], labels: list[str], groups: list[str], split: list[str],
-            cache_dir: Path | None, progress: bool) -> LandmarkSet:
+            cache_dir: Path | None, progress: bool, detect: bool = True) -> LandmarkSet | None:
     fp = _fingerprint(root, files)
     path = cache_dir / f"{name}.npz" if cache_dir is not None else None
     if path is not None and (hit := LandmarkSet.load(path, fp)) is not None:
         return hit
+    if not detect:
+        return None
     detected, world, image, right, aspect = detect_files(root, files, progress)
     out = LandmarkSet(name, np.array(files), np.array(labels), np.array(groups), np.array(split),
                       detected, world, image, right, aspect)
@@ -149,7 +151,8 @@ def roboflow_files(data: Path, folders: tuple[str, ...] = ("train", "valid", "te
 
 
 def load_roboflow(data: Path, cache_dir: Path | None = None, folders: tuple[str, ...] = ("train", "valid", "test"),
-                  progress: bool = False) -> LandmarkSet:
+                  progress: bool = False, detect: bool = True) -> LandmarkSet | None:
+    """The photos of `folders` with their landmarks (None: not cached and `detect` is False)."""
     root = data / "images" / "asl_letters_roboflow"
     files = roboflow_files(data, folders)
     groups = [roboflow_source(Path(f).name) for f in files]
@@ -157,7 +160,18 @@ def load_roboflow(data: Path, cache_dir: Path | None = None, folders: tuple[str,
     labels = [g[0] for g in groups]
     split = [f.split("/")[0] for f in files]
     name = "roboflow" if folders == ("train", "valid", "test") else "roboflow-" + "-".join(folders)
-    return _cached(name, root, files, labels, groups, split, cache_dir, progress)
+    return _cached(name, root, files, labels, groups, split, cache_dir, progress, detect)
+
+
+def held_out_roboflow(data: Path, cache_dir: Path | None) -> LandmarkSet:
+    """The held-out photos (valid/, test/): from the whole set's cache where it is fresh, else
+    MediaPipe on these 216 photos alone (cached apart)."""
+    whole = load_roboflow(data, cache_dir, detect=False)
+    if whole is not None:
+        return whole.subset(whole.split != "train")
+    out = load_roboflow(data, cache_dir, ("valid", "test"))
+    assert out is not None
+    return out
 
 
 def load_digits(data: Path, cache_dir: Path | None = None, progress: bool = False) -> LandmarkSet:
