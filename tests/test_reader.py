@@ -130,3 +130,18 @@ def test_read_cli_takes_a_reader(capsys: pytest.CaptureFixture[str]) -> None:
     assert "reader of real hands" in out and " A p " in out
     assert main(["read", path]) == 0
     assert "read-out of" in capsys.readouterr().out
+
+
+def test_a_forearm_hand_is_seen_palm_out_by_its_own_kinematics() -> None:
+    from sila_core.extraction.angles import palm_frame
+    from sila_core.model.hands import hand_model
+    from sila_core.reader.hand import hand_viewer_landmarks
+
+    n = len(hand_model("human23").joint_names)
+    lm = hand_viewer_landmarks(np.zeros(n), "human23")[0]
+    u, _, normal = palm_frame(lm)
+    assert u[1] < -0.95 and normal[2] < -0.95  # fingers up, palm to the viewer
+    turned = np.zeros(n)
+    turned[1] = 1.2  # wrist flexion: the hand bends, and the reader's orientation features see it
+    assert palm_frame(hand_viewer_landmarks(turned, "human23")[0])[0][1] > -0.5
+    np.testing.assert_allclose(hand_viewer_landmarks(np.zeros(15)), viewer_landmarks(np.zeros(15)))

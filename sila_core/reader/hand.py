@@ -10,7 +10,11 @@ is always seen so; a hand that turns its wrist would give the reader its own ori
 `skeleton` and leave `to_viewer` as the identity).
 
 Any hand model that can produce the 21 landmarks works: `skeleton` is a function from (N, J)
-angles to (N, 21, 3) points in the hand's own frame.
+angles to (N, 21, 3) points in the hand's own frame. `hand_viewer_landmarks(angles, hand)` does it
+for SiLa's hand models by name: `paper15` as above; a hand with a wrist and forearm (`human23`) by
+its own forward kinematics (`HandKinematics.landmarks`), its root frame turned to the viewer's
+(its camera is on -y, the fingers up +z, the thumb on +x) and nothing else, so its wrist and forearm
+give the reader the orientation they make.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from functools import cache
 import numpy as np
 
 from sila_core.extraction.angles import palm_frame, skeleton_from_angles
+from sila_core.model.kinematics import HandKinematics
 
 Skeleton = Callable[[np.ndarray], np.ndarray]
 UP = np.array([0.0, -1.0, 0.0])  # y is down in the viewer's frame
@@ -51,3 +56,23 @@ def viewer_landmarks(angles: np.ndarray, skeleton: Skeleton = skeleton_from_angl
             np.asarray(skeleton(np.zeros((1, a.shape[1])))).reshape(21, 3))
     wrist = points[:, :1, :]
     return (points - wrist) @ rotation.T
+
+
+# A forearm hand's root frame (camera on -y, fingers up +z, thumb +x) to the viewer's: x stays,
+# the viewer's y (down) is -z, and the viewer's z (away) is +y.
+ROOT_TO_VIEWER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+
+
+@cache
+def _kinematics(hand: str) -> HandKinematics:
+    return HandKinematics(hand=hand)
+
+
+def hand_viewer_landmarks(angles: np.ndarray, hand: str = "paper15") -> np.ndarray:
+    """(N, 21, 3) viewer-frame landmarks of a SiLa hand model's (N, J) or (J,) angles."""
+    if hand == "paper15":
+        return viewer_landmarks(angles)
+    kin = _kinematics(hand)
+    a = np.atleast_2d(np.asarray(angles, dtype=np.float64))
+    points = np.array([kin.landmarks(q) for q in a])
+    return (points - points[:, :1, :]) @ ROOT_TO_VIEWER.T
