@@ -441,6 +441,7 @@ def cases() -> list[Case]:
         "min-cutoff 0": ["--min-cutoff", "0"], "beta -1": ["--beta", "-1"], "hold -1": ["--hold", "-1"],
         "transition nan": ["--transition", "nan"], "record txt": ["--record", "x.txt"],
         "max-hands 3": ["--max-hands", "3"], "hand bogus": ["--hand", "middle"],
+        "reader bogus": ["--reader", "robot"],
     }
     for name, extra in ex_args.items():
         add(f"extract {name}", ["extract", shipped_img, "--out", "m.parquet", "--quiet", *extra])
@@ -519,6 +520,7 @@ def cases() -> list[Case]:
         add(f"read motion {f}", ["read", f"{i}/{f}"])
     add("read library bogus", ["read", a, "--library", "greek"])
     add("read distance bogus", ["read", a, "--distance", "miles"])
+    add("read reader bogus", ["read", a, "--reader", "robot"])
     add("read unknown option", ["read", a, "--colour", "red"])
     add("read no motion", ["read"])
     add("read two motions", ["read", a, a])
