@@ -145,3 +145,24 @@ def test_a_forearm_hand_is_seen_palm_out_by_its_own_kinematics() -> None:
     turned[1] = 1.2  # wrist flexion: the hand bends, and the reader's orientation features see it
     assert palm_frame(hand_viewer_landmarks(turned, "human23")[0])[0][1] > -0.5
     np.testing.assert_allclose(hand_viewer_landmarks(np.zeros(15)), viewer_landmarks(np.zeros(15)))
+
+
+def test_extract_reads_real_photos_with_the_reader(shared_data: Path, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    from orchestrator.cli import main
+    from sila_core.motion import load_motion
+
+    folder = shared_data / "images" / "asl_digits" / "Dataset" / "3"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not found")
+    out = tmp_path / "three.parquet"
+    assert main(["extract", str(folder), "--out", str(out), "--read", "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "read-out of 3" in text and "reader of real hands, 3" in text
+    held = json.loads(load_motion(out).metadata["readout_reader"])["held_shapes"]
+    assert all(h["image"].endswith(".JPG") for h in held)
+    assert sum(h["read"] == "3" for h in held) >= 0.8 * len(held)  # 18 of the 20 photos are detected
+    out2 = tmp_path / "three_templates.parquet"
+    assert main(["extract", str(folder), "--out", str(out2), "--read", "--quiet", "--reader", "templates"]) == 0
+    assert "reader of real hands" not in capsys.readouterr().out
+    assert "readout_reader" not in load_motion(out2).metadata
