@@ -17,10 +17,13 @@ missing or stale).
    same landmarks, library all, read against the letter shown and with twins counted right).
 3. Cross-source, on the features both sources have (image x, y: no depth): trained on Roboflow,
    tested on SigNN, and the reverse, over the 24 static letters both hold.
-4. SiLa's alphabet: each handshape of sila_core/motion/alphabet.py through the hand's forward
-   kinematics, seen palm-out by the viewer, read by the reader.
+4. SiLa's alphabets, on each hand model (paper15, human23): each handshape through the hand's
+   forward kinematics, seen by the viewer (sila_core.reader.hand), read by the reader; and the
+   alphabet and the digits held in the simulation (retargeting, 1.5 letters/s), read by both readers
+   against the text.
 
-Writes OUT/reader.csv (every figure, one row per table and class) and OUT/reader_alphabet.csv.
+Writes OUT/reader.csv (every figure, one row per table and class), OUT/reader_alphabet.csv and
+OUT/reader_held.csv.
 """
 
 from __future__ import annotations
@@ -84,6 +87,25 @@ def twin_right(labels: np.ndarray, groups_read: np.ndarray) -> np.ndarray:
     from sila_core.motion.readout import reads_as
 
     return np.array([reads_as(c) == g for c, g in zip(labels, groups_read, strict=True)])
+
+
+def held_in_simulation(text: str, hand: str, rate: float = 1.5) -> dict:
+    """`text` composed on `hand`, signed by retargeting, each hold read by both readers."""
+    from sila_core.env import EnvConfig
+    from sila_core.evaluation import evaluate_retargeting
+    from sila_core.legibility import read_holds, word_steps
+    from sila_core.motion.readout import ReadoutConfig
+    from sila_core.motion.words import SpellingConfig, compose, letter_holds
+    from sila_core.sim import SimConfig
+
+    motion = compose(text, SpellingConfig(rate=rate), hand=hand)
+    config = EnvConfig(sim=SimConfig(hand_model=hand))
+    result = evaluate_retargeting(motion, word_steps(motion, config), config)
+    read = read_holds(result.trace.sim_angles, result.trace.time, letter_holds(motion),
+                      ReadoutConfig(distance="fingertips", hand_model=hand))
+    return {"text": text, "letters": len(read), "templates": "".join(r.reading.nearest for r in read),
+            "templates_right": sum(r.template_right_text for r in read),
+            "human": "".join(r.human_read for r in read), "human_right": sum(r.human_right_text for r in read)}
 
 
 def main() -> None:
@@ -195,14 +217,22 @@ def main() -> None:
     sig_cv = rtrain.cross_validate(sig2, f2, True, best, folds=5)
     print(f"SigNN within itself (5 folds by sample: the people are not labelled): {100 * sig_cv:.1f}%")
 
-    # ---- 4. SiLa's alphabet --------------------------------------------------------------------
-    from sila_core.motion.alphabet import ALPHABET
+    # ---- 4. SiLa's alphabets: each shape by forward kinematics, and every letter held in simulation
+    from sila_core.model.hands import HAND_MODELS
+    from sila_core.motion.alphabet import alphabet
+    from sila_core.reader.hand import hand_viewer_landmarks
 
-    names = list(ALPHABET)
-    readings = reader.read(viewer_landmarks(np.array([ALPHABET[n].angles for n in names])))
-    alpha = [{"shape": n, "twin_of": ALPHABET[n].twin_of or "", "read": r.nearest, "probability": round(r.probability, 3),
-              "runner_up": r.runner_up, "runner_up_probability": round(r.runner_up_probability, 3),
-              "right": reads_right(n, r.nearest)} for n, r in zip(names, readings, strict=True)]
+    alpha, held_rows = [], []
+    for hand in HAND_MODELS:
+        table = alphabet(hand)
+        names = list(table)
+        readings = reader.read(hand_viewer_landmarks(np.array([table[n].angles for n in names]), hand))
+        alpha += [{"hand": hand, "shape": n, "twin_of": getattr(table[n], "twin_of", None) or "", "read": r.nearest,
+                   "probability": round(r.probability, 3), "runner_up": r.runner_up,
+                   "runner_up_probability": round(r.runner_up_probability, 3), "right": reads_right(n, r.nearest)}
+                  for n, r in zip(names, readings, strict=True)]
+        for text in ("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "0123456789"):
+            held_rows.append({"hand": hand, **held_in_simulation(text, hand)})
 
     # ---- report -----------------------------------------------------------------------------------
     import csv
@@ -212,10 +242,11 @@ def main() -> None:
         w = csv.DictWriter(fh, ["table", "class", "samples", "right", "accuracy"])
         w.writeheader()
         w.writerows({**r, "accuracy": round(r["accuracy"], 4)} for r in rows)
-    with (args.out / "reader_alphabet.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, list(alpha[0]))
-        w.writeheader()
-        w.writerows(alpha)
+    for name, table_rows in (("reader_alphabet.csv", alpha), ("reader_held.csv", held_rows)):
+        with (args.out / name).open("w", newline="") as fh:
+            w = csv.DictWriter(fh, list(table_rows[0]))
+            w.writeheader()
+            w.writerows(table_rows)
     tables = list(dict.fromkeys(r["table"] for r in rows))
     print("\n| table | static letters | digits |\n|---|---|---|")
     for t in tables:
@@ -232,16 +263,22 @@ def main() -> None:
             hit = [r for r in rows if r["table"] == t and r["class"] == c]
             cells.append(f"{hit[0]['right']}/{hit[0]['samples']}" if hit else "")
         print(f"| {c} | " + " | ".join(cells) + " |")
-    right = sum(a["right"] for a in alpha)
-    print(f"\nSiLa's alphabet read by the reader: {right}/{len(alpha)} as meant")
-    print("| shape | read | p | runner-up |\n|---|---|---|---|")
-    for a in alpha:
-        print(f"| {a['shape']}{' (= ' + a['twin_of'] + ')' if a['twin_of'] else ''} | {a['read']}"
-              f"{'' if a['right'] else ' ✗'} | {a['probability']:.2f} | {a['runner_up']} {a['runner_up_probability']:.2f} |")
+    for hand in dict.fromkeys(a["hand"] for a in alpha):
+        sel = [a for a in alpha if a["hand"] == hand]
+        print(f"\nSiLa's alphabet on {hand} read by the reader: {sum(a['right'] for a in sel)}/{len(sel)} as meant")
+        print("| shape | read | p | runner-up |\n|---|---|---|---|")
+        for a in sel:
+            print(f"| {a['shape']}{' (= ' + a['twin_of'] + ')' if a['twin_of'] else ''} | {a['read']}"
+                  f"{'' if a['right'] else ' ✗'} | {a['probability']:.2f} | {a['runner_up']} {a['runner_up_probability']:.2f} |")
+    print("\nheld in the simulation (retargeting, 1.5 letters/s), against the text:\n"
+          "| hand | text | templates read | right | reader read | right |\n|---|---|---|---|---|---|")
+    for h in held_rows:
+        print(f"| {h['hand']} | {h['text']} | {h['templates']} | {h['templates_right']}/{h['letters']} | "
+              f"{h['human']} | {h['human_right']}/{h['letters']} |")
     confusions = Counter((lab, r) for lab, r in zip(test_rob.labels, rob_read, strict=True) if not reads_right(lab, r))
     print("\nreader's most frequent confusions on held-out letters: "
           + ", ".join(f"{a}->{b} {k}" for (a, b), k in confusions.most_common(10)))
-    print(f"\nwrote {args.out}/reader.csv, reader_alphabet.csv ({time.monotonic() - started:.0f} s)")
+    print(f"\nwrote {args.out}/reader.csv, reader_alphabet.csv, reader_held.csv ({time.monotonic() - started:.0f} s)")
 
 
 if __name__ == "__main__":

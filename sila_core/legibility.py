@@ -28,7 +28,8 @@ from sila_core.motion import ReferenceMotion
 from sila_core.motion.alphabet import alphabet
 from sila_core.motion.readout import Reading, ReadoutConfig, classify, reads_as
 from sila_core.motion.words import LetterHold, letter_holds
-from sila_core.reader import HumanReading, LetterReader, default_reader, reader_class, viewer_landmarks
+from sila_core.reader import HumanReading, LetterReader, default_reader, reader_class
+from sila_core.reader.hand import hand_viewer_landmarks
 
 # The pose read for a hold is the mean over its last quarter: the hand has settled by then
 # if it ever will, and a reader sees the shape it arrives at.
@@ -147,10 +148,10 @@ Landmarks = Callable[[np.ndarray], np.ndarray]
 
 def read_holds(angles: np.ndarray, times: np.ndarray, holds: list[LetterHold],
                config: ReadoutConfig = SPELLING_READOUT, reader: LetterReader | None = None,
-               landmarks: Landmarks = viewer_landmarks) -> list[LetterReading]:
-    """Read `angles` (T, 15) at times `times` (T,) over the last part of each hold, by the
+               landmarks: Landmarks | None = None) -> list[LetterReading]:
+    """Read `angles` (T, J) at times `times` (T,) over the last part of each hold, by the
     templates and by `reader` (None: the committed one) on `landmarks(poses)`, the hand's 21
-    landmarks in the viewer's frame (the SiLa hand's forward kinematics by default)."""
+    landmarks in the viewer's frame (None: `config.hand_model`'s forward kinematics)."""
     poses = []
     for hold in holds:
         start = hold.end - READ_WINDOW * (hold.end - hold.start)
@@ -161,6 +162,8 @@ def read_holds(angles: np.ndarray, times: np.ndarray, holds: list[LetterHold],
     if not poses:
         return []
     readings = classify(np.array(poses), config)
+    if landmarks is None:
+        landmarks = lambda a: hand_viewer_landmarks(a, config.hand_model)  # noqa: E731
     human = (reader or default_reader()).read(landmarks(np.array(poses)))
     table = alphabet(config.hand_model)
     return [LetterReading(h, table[h.char].reads_as, r, config.hand_model, m)
