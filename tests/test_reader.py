@@ -166,3 +166,13 @@ def test_extract_reads_real_photos_with_the_reader(shared_data: Path, tmp_path: 
     assert main(["extract", str(folder), "--out", str(out2), "--read", "--quiet", "--reader", "templates"]) == 0
     assert "reader of real hands" not in capsys.readouterr().out
     assert "readout_reader" not in load_motion(out2).metadata
+
+
+def test_read_cli_reads_a_human23_motion_with_the_reader(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from orchestrator.cli import main
+    from sila_core.motion.words import SpellingConfig, compose
+
+    path = compose("VOX", SpellingConfig(rate=1.5), hand="human23").save(tmp_path / "vox.parquet")
+    assert main(["read", str(path), "--reader", "human"]) == 0
+    out = capsys.readouterr().out
+    assert "reader of real hands" in out and " V p " in out and " X p " in out

@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     name = f"{args.motion} ({motion.num_frames} frames at {motion.fps:g} fps)"
     held = read_motion(motion, config)
     if args.reader == "human":
-        print(format_human_readout(name, read_held_angles(held)))
+        print(format_human_readout(name, read_held_angles(held, hand=motion.hand_model)))
     else:
         print(format_readout(name, held, config))
     return 0

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sila_core.motion.readout import HeldShape
-from sila_core.reader.hand import viewer_landmarks
+from sila_core.reader.hand import hand_viewer_landmarks
 from sila_core.reader.model import HumanReading, LetterReader, default_reader
 
 READERS = ("human", "templates")
@@ -38,11 +38,13 @@ class HumanHeld:
                 "runner_up_probability": round(r.runner_up_probability, 3)}
 
 
-def read_held_angles(held: Sequence[HeldShape], reader: LetterReader | None = None) -> list[HumanHeld]:
-    """Each held pose through the SiLa hand's forward kinematics, seen palm-out, read."""
+def read_held_angles(held: Sequence[HeldShape], reader: LetterReader | None = None,
+                     hand: str = "paper15") -> list[HumanHeld]:
+    """Each held pose through the hand model's forward kinematics, as the viewer sees it, read."""
     if not held:
         return []
-    readings = (reader or default_reader()).read(viewer_landmarks(np.array([h.angles for h in held])))
+    poses = np.array([h.angles for h in held])
+    readings = (reader or default_reader()).read(hand_viewer_landmarks(poses, hand))
     return [HumanHeld(h.start_s, h.end_s, 0, r) for h, r in zip(held, readings, strict=True)]
 
 
