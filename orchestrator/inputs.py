@@ -118,3 +118,19 @@ def removed_on_error(folder: Path) -> Iterator[None]:
         if not existed:
             shutil.rmtree(folder, ignore_errors=True)
         raise
+
+
+# ---- hand models ---------------------------------------------------------------------------------
+def add_hand_model_argument(p: argparse.ArgumentParser, default_help: str) -> None:
+    from sila_core.model.hands import HAND_MODELS
+
+    p.add_argument("--hand-model", choices=HAND_MODELS, default=None, metavar="NAME",
+                   help=f"the simulated hand: {', '.join(HAND_MODELS)} (default: {default_help})")
+
+
+def hand_for(flag: str | None, owner: str | None, what: str) -> str:
+    """The hand a command simulates: --hand-model where given, else `owner`'s (a motion's or a
+    policy's hand), else paper15. A flag that contradicts the owner is one line naming both."""
+    if flag is not None and owner is not None and flag != owner:
+        raise ConfigError(f"--hand-model {flag}: {what} is for hand model {owner!r}, expected the same hand")
+    return flag or owner or "paper15"

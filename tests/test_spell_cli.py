@@ -44,3 +44,26 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(argv, message, capsys,
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_vox_quiz_jumpy_on_human23_reads_back_the_text_itself(capsys) -> None:
+    # Against the text, not against twin classes: on the human-range hand V, Q, Z, J and P are
+    # each their own sign, so the template read-out must name each letter as written.
+    assert main(["spell", "VOX QUIZ JUMPY", "--hand-model", "human23", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["text_classes"] == "VOXQUIZJUMPY"
+    assert doc["templates"]["read"] == "VOXQUIZJUMPY" and doc["templates"]["character_error_rate"] == 0.0
+
+
+def test_a_hand_model_that_contradicts_the_motion_is_one_line(capsys, tmp_path: Path) -> None:
+    from sila_core.motion import random_motion
+
+    path = random_motion(2, hand="human23").save(tmp_path / "h.parquet")
+    assert main(["evaluate", str(path), "--steps", "50", "--hand-model", "paper15"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is for hand model 'human23', expected the same hand" in err[0]
+    assert main(["evaluate", str(path), "--steps", "50", "--json"]) == 0  # the motion's own hand
+    assert json.loads(capsys.readouterr().out)["steps"] == 50
+    out = tmp_path / "run"
+    assert main(["train", str(path), "--steps", "64", "--hand-model", "paper15", "--out", str(out)]) == 2
+    assert not out.exists()

@@ -8,7 +8,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from orchestrator.inputs import GAIN_MAX, check_policy, check_score, load_motion_file, number
+from orchestrator.inputs import (
+    GAIN_MAX,
+    add_hand_model_argument,
+    check_policy,
+    check_score,
+    hand_for,
+    load_motion_file,
+    number,
+)
 from sila_core.env import EnvConfig
 from sila_core.errors import ConfigError
 from sila_core.evaluation import EvaluationResult, evaluate_lookahead, evaluate_retargeting
@@ -35,6 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", choices=sorted(CONTROLLERS), default="retargeting",
                    help="without --policy: retargeting (the paper's baseline, default) or lookahead (the one-step "
                         "lookahead reference, ~5x slower)")
+    add_hand_model_argument(p, "the motion's own, paper15 for the authors' files")
 
 
 def print_result(result: EvaluationResult, as_json: bool) -> None:
@@ -60,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     if policy and controller != "retargeting":
         raise ConfigError(f"--controller {controller}: a saved policy is its own controller; give --policy or --controller")
     motion = load_motion_file(args.motion)
+    hand = hand_for(getattr(args, "hand_model", None), motion.hand_model, f"motion {args.motion}")
     if policy:
         # A policy is scored with the env config it was trained with (gains, action mode).
         from sila_core.learning import evaluate_policy
@@ -71,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         if record is not None:
             _save_recording(result, record, policy=str(policy), motion_file=str(args.motion))
         return 0
-    config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd))
+    config = EnvConfig(sim=SimConfig(kp=args.kp, kd=args.kd, hand_model=hand))
     result = CONTROLLERS[controller](motion, args.steps, config)
     check_score(result, str(args.motion))
     print_result(result, args.json)

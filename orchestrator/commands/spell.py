@@ -6,14 +6,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from orchestrator.inputs import check_policy, check_score
+from orchestrator.inputs import add_hand_model_argument, check_policy, check_score, hand_for
 from sila_core.control import CONTROLLERS, make_controller
 from sila_core.errors import ConfigError
 from sila_core.legibility import SPELLING_READOUT, SpellingResult, spell_score
+from sila_core.motion.readout import ReadoutConfig
 from sila_core.motion.reference import check_writable
 from sila_core.motion.words import FLUENT_RATE, TEACHING_RATE, SpellingConfig, compose
 
@@ -32,13 +34,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=None, help="also save the composed motion (Parquet)")
     p.add_argument("--record", metavar="FILE.rrd", default=None, help="write a Rerun recording of the episode")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_hand_model_argument(p, "a policy's own, else paper15")
 
 
 def run(args: argparse.Namespace) -> int:
     if args.policy is not None and args.controller != "feedback":
         raise ConfigError(f"--controller {args.controller}: a saved policy is its own controller; give --policy or --controller")
     config = SpellingConfig(rate=args.rate, hold_fraction=args.hold_fraction)
-    motion = compose(args.text, config)
+    policy_hand = None
+    if args.policy is not None:
+        from sila_core.learning import load_policy
+
+        check_policy(args.policy)
+        policy = load_policy(args.policy)
+        policy_hand = policy.env_config.sim.hand_model
+    hand = hand_for(args.hand_model, policy_hand, f"policy {args.policy}")
+    motion = compose(args.text, config, hand)
     record = None
     if args.record:
         from orchestrator.recordings import check_recording_path
@@ -47,16 +58,14 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_writable(args.out)
     if args.policy is not None:
-        from sila_core.learning import load_policy
-
-        check_policy(args.policy)
-        controller = load_policy(args.policy)
+        controller = policy
         env_config = controller.env_config
         label = str(args.policy)
     else:
         controller, env_config = make_controller(args.controller)
+        env_config = replace(env_config, sim=replace(env_config.sim, hand_model=hand))
         label = args.controller
-    result = spell_score(controller, motion, env_config)
+    result = spell_score(controller, motion, env_config, ReadoutConfig(distance="fingertips", hand_model=hand))
     check_score(result.evaluation, repr(args.text))
     if args.out is not None:
         motion.save(args.out)

@@ -10,8 +10,10 @@ from pathlib import Path
 from orchestrator.inputs import (
     SEED_MAX,
     STEPS_MAX,
+    add_hand_model_argument,
     check_creatable,
     check_sb3_value,
+    hand_for,
     load_motion_file,
     number,
     removed_on_error,
@@ -57,6 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="go on with the unfinished PPO run in --out (same config) from its last checkpoint")
     p.add_argument("--record", metavar="FILE.rrd", default=None,
                    help="after training, evaluate the final policy once more and write a Rerun recording of it")
+    add_hand_model_argument(p, "the motion's own; paper15 for word:TEXT and the authors' files")
 
 
 def _overrides(args: argparse.Namespace) -> dict:
@@ -112,9 +115,12 @@ def run(args: argparse.Namespace) -> int:
         from orchestrator.recordings import check_recording_path
 
         record = check_recording_path(args.record)
-    motion = _motion(args.motion)
+    motion = _motion(args.motion, getattr(args, "hand_model", None))
     # A word is scored over its own duration, not 2000 steps of open hand after it.
-    config = _checked_config(args, {} if motion.loop else {"eval_steps": min(2000, word_steps(motion))})
+    defaults: dict = {} if motion.loop else {"eval_steps": min(2000, word_steps(motion))}
+    if motion.hand_model != "paper15":
+        defaults["env"] = {"sim": {"hand_model": motion.hand_model}}
+    config = _checked_config(args, defaults)
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", motion.name)[:60].lstrip(".") or "motion"  # embedded text: not a path
     out = args.out or Path("artifacts") / "runs" / f"{name}-{config.algo}-{config.preset}-s{config.seed}"
     check_creatable(out, "--out")
@@ -135,10 +141,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _motion(spec: str) -> ReferenceMotion:
+def _motion(spec: str, hand: str | None) -> ReferenceMotion:
     if spec.startswith("word:"):
-        return compose(spec[len("word:"):], SpellingConfig(rate=6.0))
-    return load_motion_file(spec)
+        return compose(spec[len("word:"):], SpellingConfig(rate=6.0), hand or "paper15")
+    motion = load_motion_file(spec)
+    hand_for(hand, motion.hand_model, f"motion {spec}")
+    return motion
 
 
 def _record_final_policy(config: TrainConfig, motion: ReferenceMotion, model_path: Path, record: Path) -> None:
