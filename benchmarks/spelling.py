@@ -4,6 +4,7 @@
     python benchmarks/spelling.py --words 10 --controllers retargeting feedback
     python benchmarks/spelling.py --policy runs/spell/model.zip     # adds a trained policy's column
     python benchmarks/spelling.py --distance angles                 # read by the calibrated angles
+    python benchmarks/spelling.py --hand-model human23              # the human-range hand
 
 For each word (sila_core.motion.wordlist.HELD_OUT, never used for training), rate and controller
 it composes the word, runs the simulated hand over the word's whole duration, and reports the score
@@ -33,12 +34,13 @@ REPO = Path(__file__).resolve().parents[1]
 CONTROLLER_NAMES = ("retargeting", "feedback", "lookahead")
 
 
-def score_word(word: str, rate: float, controller: str, policy: str | None, distance: str = "fingertips") -> dict:
+def score_word(word: str, rate: float, controller: str, policy: str | None, distance: str = "fingertips",
+               hand: str = "paper15") -> dict:
     from sila_core.control import make_controller
     from sila_core.legibility import SPELLING_READOUT, spell_score
     from sila_core.motion.words import SpellingConfig, compose
 
-    motion = compose(word, SpellingConfig(rate=rate))
+    motion = compose(word, SpellingConfig(rate=rate), hand)
     if controller == "policy":
         from sila_core.learning import load_policy
 
@@ -46,7 +48,8 @@ def score_word(word: str, rate: float, controller: str, policy: str | None, dist
         env_config = ctrl.env_config
     else:
         ctrl, env_config = make_controller(controller)
-    result = spell_score(ctrl, motion, env_config, replace(SPELLING_READOUT, distance=distance))
+        env_config = replace(env_config, sim=replace(env_config.sim, hand_model=hand))
+    result = spell_score(ctrl, motion, env_config, replace(SPELLING_READOUT, distance=distance, hand_model=hand))
     return {"word": word, "rate": rate, "controller": controller, "steps": result.evaluation.steps,
             "score_per_2000": result.score_per_2000, "letters": len(result.letters),
             "letters_correct": result.letters_correct, "cer": result.character_error_rate,
@@ -124,10 +127,12 @@ def main() -> None:
     ap.add_argument("--distance", choices=("fingertips", "angles"), default="fingertips",
                     help="the read-out's distance (default fingertips, as sila_core.legibility reads)")
     ap.add_argument("--out", type=Path, default=REPO / "artifacts" / "benchmarks" / "spelling")
+    ap.add_argument("--hand-model", choices=("paper15", "human23"), default="paper15",
+                    help="the hand that spells (default paper15; human23 reads by fingertips only)")
     args = ap.parse_args()
     words = HELD_OUT[: args.words]
     controllers = list(args.controllers) + (["policy"] if args.policy else [])
-    jobs = [(w, r, c, args.policy, args.distance) for c in controllers for r in args.rates for w in words]
+    jobs = [(w, r, c, args.policy, args.distance, args.hand_model) for c in controllers for r in args.rates for w in words]
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:
         rows = list(pool.map(score_word, *zip(*jobs, strict=True), chunksize=4))
@@ -139,7 +144,7 @@ def main() -> None:
 
     pacsv.write_csv(pa_summary, args.out / "spelling.csv")
     plot(summary, args.out / "spelling.png")
-    print(f"{len(words)} held-out words; score per 2000 steps; letters read right ({args.distance} read-out); "
+    print(f"hand model {args.hand_model}; {len(words)} held-out words; score per 2000 steps; letters read right ({args.distance} read-out); "
           "character error rate\n")
     print("| controller | letters/s | score mean | score min | letters read right (twins) | CER (twins) | "
           "templates vs text: right | CER | reader of real hands vs text: right | CER | deepest contact (mm) | "
