@@ -21,6 +21,7 @@ from orchestrator.results import utc_now
 from orchestrator.spec import SweepSpec, dump_spec
 from sila_core.errors import ConfigError
 from sila_core.util.io import git_commit, git_dirty, write_text
+from sila_core.util.lock import LOCK_FILE
 
 SPEC_FILE = "spec.yaml"
 PROVENANCE_FILE = "provenance.json"
@@ -74,7 +75,7 @@ def check_folder(spec: SweepSpec, folder: Path) -> bool:
         raise ConfigError(f"{folder}: is a file, expected a sweep folder (or nothing) there")
     spec_path = folder / SPEC_FILE
     if not spec_path.exists():
-        if folder.exists() and any(folder.iterdir()):
+        if folder.exists() and any(p.name != LOCK_FILE for p in folder.iterdir()):  # its own lock aside
             raise ConfigError(f"{folder}: exists without {SPEC_FILE}, expected a sweep folder or no folder; "
                               "rename the sweep or remove the folder")
         return False

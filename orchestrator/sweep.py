@@ -13,11 +13,9 @@ Reliability, in order of what can go wrong:
 from __future__ import annotations
 
 import math
-import os
-import shutil
 import sys
-import tempfile
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,6 +38,8 @@ from orchestrator.trials import (
     write_artifacts,
 )
 from sila_core.errors import ConfigError, SiLaError
+from sila_core.util.io import check_output_folder, make_folder, remove_created
+from sila_core.util.lock import FolderLock
 
 STUDY_DB = "study.db"
 
@@ -210,22 +210,6 @@ class _Scheduler:
             raise SweepInterrupted(cancelled, len(self.store.trials), self.store.folder) from None
 
 
-def check_writable(folder: Path) -> None:
-    """Raise ConfigError unless `folder` exists as a writable folder or could be created; creates nothing."""
-    probe = folder
-    while not probe.exists():
-        if probe.parent == probe:
-            break
-        probe = probe.parent
-    if probe.exists() and not probe.is_dir():
-        raise ConfigError(f"{folder}: {probe} is a file, expected a folder to write the sweep into")
-    try:  # os.access says yes to root everywhere (even /proc): make and remove an empty folder
-        os.rmdir(tempfile.mkdtemp(prefix=".sila-check-", dir=probe))
-    except OSError as exc:
-        raise ConfigError(f"{folder}: cannot create it in {probe} ({exc.strerror or type(exc).__name__}), "
-                          "expected a writable --out-root") from None
-
-
 def check_concurrency(spec: SweepSpec, cluster: ray_backend.Cluster) -> None:
     """A trial holds num_cpus_per_trial CPUs on one node; more than any node has would queue forever."""
     need = spec.execution.num_cpus_per_trial
@@ -244,27 +228,51 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
     configs = train_configs(spec)  # fail on a bad TrainConfig or a missing motion before Ray starts
     motions = sweep_motions(spec)
     folder = Path(opts.out_root) / spec.name
+    check_output_folder(folder, "sweep", error=ConfigError)
+    if folder.exists() and not folder.is_dir():
+        check_folder(spec, folder)  # its one-line refusal
+    created = make_folder(folder, "sweep")
+    try:
+        lock = FolderLock(folder, "sweep")
+    except BaseException:
+        remove_created(created)
+        raise
+    if lock.stale:
+        warnings.warn(f"sweep {folder}: took over the lock left by {lock.stale} (that run was killed)", stacklevel=2)
+    try:
+        return _run_locked(spec, opts, folder, created, configs, motions, t0)
+    finally:
+        lock.release()
+
+
+def _run_locked(spec: SweepSpec, opts: SweepOptions, folder: Path, created: Path | None, configs: Any, motions: Any,
+                t0: float) -> SweepSummary:
     recordings = opts.recordings or spec.recordings
-    check_writable(folder)
-    resuming = check_folder(spec, folder)
-    if resuming:
-        check_train_configs(folder, configs)
-        check_sweep_tables(folder)
-        db = folder / STUDY_DB
-        check_storage(db)
-        if spec.kind != "grid" and ResultStore(folder).trials and (not db.is_file() or db.stat().st_size == 0):
-            raise ConfigError(f"{db}: {'missing' if not db.exists() else 'empty'}, but trials.parquet holds trials; "
-                              "expected the study that issued them (the sampler's memory); remove the sweep folder "
-                              "to start over")
-    commit = git_commit()
-    cluster = ray_backend.connect(opts.address)
-    mailbox = None
-    warnings: list[str] = []
-    created = not folder.exists()
     sched = None
     try:
+        resuming = check_folder(spec, folder)
+        if resuming:
+            check_train_configs(folder, configs)
+            check_sweep_tables(folder)
+            db = folder / STUDY_DB
+            check_storage(db)
+            if spec.kind != "grid" and ResultStore(folder).trials and (not db.is_file() or db.stat().st_size == 0):
+                raise ConfigError(f"{db}: {'missing' if not db.exists() else 'empty'}, but trials.parquet holds "
+                                  "trials; expected the study that issued them (the sampler's memory); remove the "
+                                  "sweep folder to start over")
+    except BaseException:
+        remove_created(created)
+        raise
+    commit = git_commit()
+    try:
+        cluster = ray_backend.connect(opts.address)
+    except BaseException:
+        remove_created(created)
+        raise
+    mailbox = None
+    warnings: list[str] = []
+    try:
         check_concurrency(spec, cluster)
-        folder.mkdir(parents=True, exist_ok=True)
         store = ResultStore(folder)
         sources = build_sources(spec, store, folder / STUDY_DB)
         resumed = prepare_folder(spec, folder, {"address": opts.address or "local", "recordings": recordings},
@@ -287,8 +295,8 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
         if recordings == "best":
             warnings += _record_best(spec, store, ctx, {s.name: s.direction for s in sources})
     except BaseException:
-        if created and (sched is None or sched.ran == 0) and not isinstance(sys.exc_info()[1], SweepInterrupted):
-            shutil.rmtree(folder, ignore_errors=True)  # nothing ran: leave no half-made sweep folder
+        if (sched is None or sched.ran == 0) and not isinstance(sys.exc_info()[1], SweepInterrupted):
+            remove_created(created)  # nothing ran: leave no half-made sweep folder
         raise
     finally:
         if mailbox is not None:
