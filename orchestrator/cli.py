@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
-import os
 import pkgutil
 import sys
 import warnings
@@ -19,23 +18,10 @@ from sila_core.errors import SiLaError
 
 
 def _import_pybullet_quietly() -> None:
-    """pybullet's C extension prints "pybullet build time: ..." to the process's stderr when it is
-    imported; that line would make every error message two lines. Import it once with file
-    descriptor 2 pointed at /dev/null (later imports are cached and print nothing)."""
-    if "pybullet" in sys.modules:
-        return
-    with contextlib.suppress(OSError):
-        sys.stderr.flush()
-        saved = os.dup(2)
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, 2)
-            os.close(devnull)
-            with contextlib.suppress(ImportError):
-                importlib.import_module("pybullet")
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+    """Import pybullet before any command runs, with its build-time banner silenced (a second
+    line would spoil every one-line error)."""
+    with contextlib.suppress(ImportError):
+        importlib.import_module("sila_core.util.quiet_pybullet")
 
 
 def _command_modules() -> list:

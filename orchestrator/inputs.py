@@ -16,10 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import shutil
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -32,9 +29,8 @@ if TYPE_CHECKING:
     from sila_core.evaluation import EvaluationResult
 
 __all__ = [
-    "GAIN_MAX", "MAX_FRAME_S", "MIN_FRAME_S", "SB3_RANGES", "SEED_MAX", "STEPS_MAX", "check_creatable", "check_motion",
+    "GAIN_MAX", "MAX_FRAME_S", "MIN_FRAME_S", "SB3_RANGES", "SEED_MAX", "STEPS_MAX", "check_motion",
     "check_policy", "check_sb3_params", "check_sb3_value", "check_score", "load_motion_file", "number",
-    "removed_on_error",
 ]
 
 SEED_MAX = 2**32 - 1  # numpy's and SB3's seeds are 32-bit
@@ -91,33 +87,6 @@ def number(low: float | None = None, high: float | None = None, low_inclusive: b
 
     parse.__name__ = "integer" if integer else "number"  # argparse names the type in its messages
     return parse
-
-
-# ---- outputs -------------------------------------------------------------------------------------
-def check_creatable(path: Path, what: str) -> None:
-    """Raise ConfigError unless `path` is absent (and creatable) or an existing folder; creates nothing."""
-    if path.exists() and not path.is_dir():
-        raise ConfigError(f"{what} {path}: is a file, expected a folder (or a new name)")
-    probe = path
-    while not probe.exists() and probe.parent != probe:
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ConfigError(f"{what} {path}: {probe} is a file, expected a folder to create {path.name} in")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"{what} {path}: {probe} is not writable")
-
-
-@contextmanager
-def removed_on_error(folder: Path) -> Iterator[None]:
-    """Remove `folder` if it did not exist before and the block raises an error (nothing left behind).
-    Not on Ctrl-C: an interrupted run's partial output is the user's to keep."""
-    existed = folder.exists()
-    try:
-        yield
-    except Exception:
-        if not existed:
-            shutil.rmtree(folder, ignore_errors=True)
-        raise
 
 
 # ---- hand models ---------------------------------------------------------------------------------

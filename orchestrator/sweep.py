@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,8 +37,8 @@ from orchestrator.trials import (
     write_artifacts,
 )
 from sila_core.errors import ConfigError, SiLaError
-from sila_core.util.io import check_output_folder, make_folder, remove_created
-from sila_core.util.lock import FolderLock
+from sila_core.util.io import check_output_folder, remove_created
+from sila_core.util.lock import claim_folder
 
 STUDY_DB = "study.db"
 
@@ -231,16 +230,9 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
     check_output_folder(folder, "sweep", error=ConfigError)
     if folder.exists() and not folder.is_dir():
         check_folder(spec, folder)  # its one-line refusal
-    created = make_folder(folder, "sweep")
+    lock = claim_folder(folder, "sweep")
     try:
-        lock = FolderLock(folder, "sweep")
-    except BaseException:
-        remove_created(created)
-        raise
-    if lock.stale:
-        warnings.warn(f"sweep {folder}: took over the lock left by {lock.stale} (that run was killed)", stacklevel=2)
-    try:
-        return _run_locked(spec, opts, folder, created, configs, motions, t0)
+        return _run_locked(spec, opts, folder, lock.created, configs, motions, t0)
     finally:
         lock.release()
 

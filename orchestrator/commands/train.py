@@ -5,26 +5,30 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import sys
 from pathlib import Path
 
 from orchestrator.inputs import (
     SEED_MAX,
     STEPS_MAX,
     add_hand_model_argument,
-    check_creatable,
     check_sb3_value,
     hand_for,
     load_motion_file,
     number,
-    removed_on_error,
 )
 from sila_core.errors import ConfigError, SiLaError
-from sila_core.learning import ALGOS, PRESETS, TrainConfig, train
+from sila_core.learning import ALGOS, BEST_MODEL_FILE, CURVE_FILE, MODEL_FILE, PRESETS, TrainConfig, train
+from sila_core.learning.train import planned_steps, resumable_checkpoint
 from sila_core.legibility import word_steps
 from sila_core.motion import ReferenceMotion
 from sila_core.motion.words import SpellingConfig, compose
+from sila_core.util.io import check_output_file, check_output_folder, remove_created
+from sila_core.util.lock import claim_folder
 
 NAME = "train"
+# What a finished or unfinished run leaves in its folder.
+RUN_FILES = (MODEL_FILE, BEST_MODEL_FILE, CURVE_FILE, "config.json", "run.json")
 HELP = "Train a PPO or SAC policy to imitate a motion; writes model.zip, config, run info and curve.parquet."
 
 
@@ -57,6 +61,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true",
                    help="go on with the unfinished PPO run in --out (same config) from its last checkpoint")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run already in --out (and an existing --record file) instead of refusing")
     p.add_argument("--record", metavar="FILE.rrd", default=None,
                    help="after training, evaluate the final policy once more and write a Rerun recording of it")
     add_hand_model_argument(p, "the motion's own; paper15 for word:TEXT and the authors' files")
@@ -109,12 +115,12 @@ def _checked_config(args: argparse.Namespace, defaults: dict | None = None) -> T
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.resume and args.overwrite:
+        raise ConfigError("--resume and --overwrite: expected one of them (go on with the run in --out, or replace it)")
     record = None
     if getattr(args, "record", None):
-        # Imported only here: rerun takes about a second to import. A bad path fails before training.
-        from orchestrator.recordings import check_recording_path
-
-        record = check_recording_path(args.record)
+        record = check_output_file(args.record, "--record", (".rrd",), overwrite=args.overwrite,
+                                   inputs=(args.motion,), error=ConfigError)
     motion = _motion(args.motion, getattr(args, "hand_model", None))
     # A word is scored over its own duration, not 2000 steps of open hand after it.
     defaults: dict = {} if motion.loop else {"eval_steps": min(2000, word_steps(motion))}
@@ -123,22 +129,61 @@ def run(args: argparse.Namespace) -> int:
     config = _checked_config(args, defaults)
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", motion.name)[:60].lstrip(".") or "motion"  # embedded text: not a path
     out = args.out or Path("artifacts") / "runs" / f"{name}-{config.algo}-{config.preset}-s{config.seed}"
-    check_creatable(out, "--out")
-    with removed_on_error(out):
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: is a file, expected a folder (or a new name)")
+    check_output_folder(out, "--out", error=ConfigError)
+    lock = claim_folder(out, "train --out")
+    try:
+        result = _train_locked(args, config, motion, out, lock.created)
+    finally:
+        lock.release()
+    why = "" if result.steps <= config.total_steps else f" (--steps {config.total_steps}, {_units(config)})"
+    print(
+        f"{config.algo} ({config.preset}) on {motion.name}: {result.final_reward:.1f} / {config.eval_steps} "
+        f"after {result.steps} steps{why} in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {out}"
+    )
+    if record is not None and result.model_path is not None:
+        _record_final_policy(config, motion, result.model_path, record)
+    return 0
+
+
+def _train_locked(args: argparse.Namespace, config: TrainConfig, motion: ReferenceMotion, out: Path,
+                  created: Path | None):  # noqa: ANN202 - a TrainResult
+    """Refuse to replace or mix runs, then train into `out` (whose lock the caller holds)."""
+    try:
+        held = [f for f in RUN_FILES if (out / f).exists()]
+        if args.resume:
+            if not held:
+                raise ConfigError(f"--resume: {out} holds no run, expected the folder of an unfinished `train` "
+                                  "(leave out --resume to start one)")
+            if resumable_checkpoint(config, out) is None:  # refuses another config or a finished run
+                raise ConfigError(f"--resume: {out} holds no checkpoint to go on from, expected model.zip and "
+                                  "curve.parquet of an unfinished run (use --overwrite to start afresh)")
+        elif held and not args.overwrite:
+            raise ConfigError(f"--out {out}: holds a run ({', '.join(held)}), expected a new folder "
+                              "(or --resume to go on with it, --overwrite to replace it)")
+        elif held:
+            for f in held:  # nothing of the old run may pass for part of the new one
+                (out / f).unlink()
+        planned = planned_steps(config)[0]
+        if planned > config.total_steps:
+            print(f"note: --steps {config.total_steps} runs as {planned} ({_units(config)})", file=sys.stderr)
         try:
-            result = train(config, motion, out, progress=not args.no_progress, resume=args.resume)
+            return train(config, motion, out, progress=not args.no_progress, resume=args.resume)
         except SiLaError:
             raise
         except (AssertionError, ValueError) as exc:  # SB3 checks its arguments as it builds the model
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ConfigError(f"{config.algo} {config.preset}: SB3 refused the configuration ({first[:160]})") from None
-    print(
-        f"{config.algo} ({config.preset}) on {motion.name}: {result.final_reward:.1f} / {config.eval_steps} "
-        f"after {result.steps} steps in {result.wall_seconds:.0f} s (best {result.best_reward:.1f}); wrote {out}"
-    )
-    if record is not None and result.model_path is not None:
-        _record_final_policy(config, motion, result.model_path, record)
-    return 0
+    except Exception:  # not on Ctrl-C: an interrupted run's partial output is the user's to keep
+        remove_created(created)
+        raise
+
+
+def _units(config: TrainConfig) -> str:
+    unit = planned_steps(config)[1]
+    what = "rollouts of n_steps x n_envs" if config.algo == "ppo" else "steps of all n_envs together"
+    return f"training stops only between whole {what} = {unit} env steps"
 
 
 def _motion(spec: str, hand: str | None) -> ReferenceMotion:

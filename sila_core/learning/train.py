@@ -71,7 +71,6 @@ class _Progress:
         fields_: dict[str, Any] = {"sps": f"{sps:.0f}"}
         if reward is not None:
             fields_["reward"] = f"{reward:.1f}"
-        # PPO rolls out whole n_steps batches, so the last one can pass the budget a little.
         self._bar.update(self._task, completed=min(steps, self._total), **fields_)
 
     def close(self) -> None:
@@ -122,7 +121,7 @@ def train(
         write_json(out / "run.json", run_info)
 
     venv = make_vec_env(config, motion)
-    bar = _Progress(config.total_steps, f"{config.algo} {config.preset} {motion.name}") if progress else None
+    bar = _Progress(planned_steps(config)[0], f"{config.algo} {config.preset} {motion.name}") if progress else None
     curve: list[CurvePoint] = []
     state = {"pruned": False, "eval_seconds": 0.0, "best": -float("inf"), "next_eval": config.eval_every}
     start = time.perf_counter()
@@ -213,6 +212,20 @@ def train(
         best_reward=float(state["best"]),
         best_model_path=best_path,
     )
+
+
+def planned_steps(config: TrainConfig) -> tuple[int, int]:
+    """(env steps train() runs, the unit they come in). Training stops only between units: PPO
+    collects whole rollouts of n_steps x n_envs, SAC steps all n_envs together (train_freq times
+    between updates), so a budget that is not a multiple of the unit is rounded up to one."""
+    p = config.algo_params
+    if config.algo == "ppo":
+        unit = int(p.get("n_steps", 2048)) * config.n_envs
+    else:
+        freq = p.get("train_freq", 1)
+        unit = config.n_envs * (freq if isinstance(freq, int) and not isinstance(freq, bool) else 1)
+    unit = max(1, unit)
+    return -(-config.total_steps // unit) * unit, unit
 
 
 def resumable_checkpoint(config: TrainConfig, out: Path | None) -> Path | None:

@@ -18,13 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 from scipy.optimize import minimize
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import FINGERS, SEGMENT_LINKS
 from sila_core.model.hands import DEFAULT_HAND_MODEL
 from sila_core.sim.hand_sim import HandSim, SimConfig
+from sila_core.util.quiet_pybullet import pybullet as p
 
 PALM = "palm"
 LINKS: tuple[str, ...] = (PALM, *SEGMENT_LINKS)

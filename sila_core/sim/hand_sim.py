@@ -14,12 +14,12 @@ from dataclasses import asdict, dataclass
 from operator import itemgetter
 
 import numpy as np
-import pybullet as p
 
 from sila_core.errors import ConfigError
 from sila_core.model.hand import SEGMENT_LINKS, TIP_LINKS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, check_hand_model, hand_model, urdf_path
 from sila_core.sim.pybullet_capi import CControl
+from sila_core.util.quiet_pybullet import pybullet as p
 
 _POSITION, _VELOCITY = itemgetter(0), itemgetter(1)  # of a getJointStates entry
 

@@ -24,10 +24,11 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
+
+from sila_core.util.quiet_pybullet import pybullet as p
 
 # EnumSharedMemoryServerStatus (SharedMemoryPublic.h): what a successful command answers.
 _ACTUAL_STATE_UPDATE_COMPLETED = 21

@@ -15,9 +15,11 @@ import errno
 import fcntl
 import os
 import socket
+import warnings
 from pathlib import Path
 
 from sila_core.errors import SiLaError
+from sila_core.util.io import make_folder, remove_created
 
 LOCK_FILE = ".sila.lock"
 
@@ -33,6 +35,7 @@ class FolderLock:
         self.folder = Path(folder)
         self.path = self.folder / LOCK_FILE
         self.stale: str | None = None  # "PID 123 on host" of a killed writer whose lock was taken over
+        self.created: Path | None = None  # set by claim_folder: the topmost folder it made
         self._fd: int | None = None
         self._acquire(what)
 
@@ -80,6 +83,21 @@ class FolderLock:
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def claim_folder(folder: str | Path, what: str) -> FolderLock:
+    """Create `folder` (and missing parents) unless it exists, and take its lock. A lock left by a
+    killed writer is taken over with a warning. On refusal, what this call created is removed."""
+    created = make_folder(folder, what)
+    try:
+        lock = FolderLock(folder, what)
+    except BaseException:
+        remove_created(created)
+        raise
+    lock.created = created
+    if lock.stale:
+        warnings.warn(f"{what} {folder}: took over the lock left by {lock.stale} (that run was killed)", stacklevel=2)
+    return lock
 
 
 def _read(fd: int) -> str:
