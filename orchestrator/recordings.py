@@ -33,7 +33,6 @@ import glob
 import json
 import math
 import os
-import tempfile
 import uuid
 import warnings
 import xml.etree.ElementTree as ET
@@ -48,6 +47,7 @@ import rerun.blueprint as rrb
 from sila_core.errors import SiLaError
 from sila_core.evaluation import EvaluationResult
 from sila_core.model.hand import FINGERS, JOINT_KINDS, JOINT_NAMES, NUM_JOINTS, URDF_PATH
+from sila_core.util.io import check_output_file
 
 APPLICATION_ID = "sila"
 RECORDING_SUFFIX = ".rrd"
@@ -89,41 +89,18 @@ JPEG_QUALITY = 80
 # ---- paths -------------------------------------------------------------------------------
 
 
-def check_recording_path(path: str | Path, create: bool = False) -> Path:
-    """Fail with a one-line SiLaError unless a recording can be written at `path`.
-
-    Callers run this before an episode, so that a bad path costs nothing, and it creates
-    nothing: a missing parent folder is fine when the nearest existing one is writable (the
-    writer creates it, with `create=True`, only once there is a recording to write). A check
-    that created folders would leave them behind when the episode then fails.
-    """
-    path = Path(path)
-    if path.suffix != RECORDING_SUFFIX:
-        raise SiLaError(f"recording path {path}: expected a file name ending in {RECORDING_SUFFIX}")
-    if path.is_dir():
-        raise SiLaError(f"recording path {path} is a directory, expected a {RECORDING_SUFFIX} file")
-    parent = path.parent
+def check_recording_path(path: str | Path, create: bool = False, overwrite: bool = True,
+                         inputs: tuple[str | Path, ...] = ()) -> Path:
+    """Fail with a one-line SiLaError unless a recording can be written at `path` (the output-path
+    rule of sila_core.util.io). Callers run this before an episode, so that a bad path costs
+    nothing; it creates the missing folders only with `create=True`, when there is a recording to
+    write (a check that created folders would leave them behind when the episode then fails)."""
+    path = check_output_file(path, "recording path", (RECORDING_SUFFIX,), overwrite=overwrite, inputs=inputs)
     if create:
         try:
-            parent.mkdir(parents=True, exist_ok=True)
+            path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise SiLaError(f"recording path {path}: cannot create folder {parent} ({exc.strerror or exc})") from None
-    existing = parent
-    while not existing.exists() and existing.parent != existing:
-        existing = existing.parent
-    if not existing.is_dir():
-        raise SiLaError(f"recording path {path}: cannot create folder {parent} ({existing} is not a folder)")
-    if existing != parent:
-        if not os.access(existing, os.W_OK | os.X_OK):
-            raise SiLaError(f"recording path {path}: cannot create folder {parent} ({existing} is not writable)")
-        return path
-    try:
-        with tempfile.NamedTemporaryFile(dir=parent, prefix=f".{path.name}.", suffix=".check"):
-            pass
-    except OSError as exc:
-        raise SiLaError(f"recording path {path}: cannot write a file in {parent} ({exc.strerror or exc})") from None
-    if path.exists() and not os.access(path, os.W_OK):
-        raise SiLaError(f"recording path {path}: the existing file is not writable")
+            raise SiLaError(f"recording path {path}: cannot create folder {path.parent} ({exc.strerror or exc})") from None
     return path
 
 

@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from sila_core.extraction.capture import CaptureConfig, record_clip
+from sila_core.extraction.capture import CaptureConfig, check_clip_path, record_clip
 
 # FFmpeg's own log lines ("[cdgraphics @ 0x...] buffer too small") would follow our one-line
 # errors; OpenCV reads this when it first opens a stream. -8: AV_LOG_QUIET.
@@ -25,6 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--width", type=int, default=0, help="frame width to ask the camera for")
     p.add_argument("--height", type=int, default=0, help="frame height to ask the camera for")
     p.add_argument("--quiet", action="store_true", help="no status line before recording")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output file instead of refusing")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
             return
         print(f"recording {frames} frames ({config.seconds:g} s at {fps:g} fps) from {label} ...", file=sys.stderr)
 
+    check_clip_path(args.out, overwrite=args.overwrite)
     path, frames, fps = record_clip(device, args.out, config, on_start=started)
     print(f"wrote {path}: {frames} frames at {fps:g} fps")
     return 0

@@ -21,6 +21,7 @@ from sila_core.env import EnvConfig
 from sila_core.errors import ConfigError
 from sila_core.evaluation import EvaluationResult, evaluate_lookahead, evaluate_retargeting
 from sila_core.sim import SimConfig
+from sila_core.util.io import check_output_file
 
 NAME = "evaluate"
 HELP = "Score retargeting (PD target = reference pose), the lookahead reference or a saved policy on a motion."
@@ -39,6 +40,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--record", metavar="FILE.rrd", default=None,
                    help="also write a Rerun recording of the episode (open it with `sila-orchestrate view FILE.rrd`)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output file instead of refusing")
     p.add_argument("--policy", default=None, help="score this saved policy (DIR/model.zip from `train`) instead of retargeting")
     p.add_argument("--controller", choices=sorted(CONTROLLERS), default="retargeting",
                    help="without --policy: retargeting (the paper's baseline, default) or lookahead (the one-step "
@@ -58,13 +60,11 @@ def print_result(result: EvaluationResult, as_json: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    record = None
-    if getattr(args, "record", None):
-        # Imported only here: rerun takes about a second to import. A bad path fails before the episode.
-        from orchestrator.recordings import check_recording_path
-
-        record = check_recording_path(args.record)
     policy = getattr(args, "policy", None)
+    record = None
+    if getattr(args, "record", None):  # a bad path fails before the episode
+        record = check_output_file(args.record, "--record", (".rrd",), overwrite=getattr(args, "overwrite", False),
+                                   inputs=(args.motion, *([policy] if policy else [])), error=ConfigError)
     controller = getattr(args, "controller", "retargeting")
     if policy and controller != "retargeting":
         raise ConfigError(f"--controller {controller}: a saved policy is its own controller; give --policy or --controller")

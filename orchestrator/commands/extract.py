@@ -83,6 +83,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--fps", type=float, default=d.fps, help=f"frame rate of the motion (default {d.fps:g})")
     p.add_argument("--record", type=Path, default=None, help="also write a Rerun recording (FILE.rrd)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output file instead of refusing")
     p.add_argument("--trim", action="store_true", help="keep only the part where the hand moves")
     p.add_argument(
         "--min-detection-rate",
@@ -203,7 +204,7 @@ def _human_readout(result: ExtractionResult, held: list[HeldShape]) -> list:
 def run(args: argparse.Namespace) -> int:
     src: Path = args.input
     kind = input_kind(src)  # missing file / empty folder fail here, before anything else
-    out = check_output_path(args.out)
+    out = check_output_path(args.out, overwrite=args.overwrite, inputs=(src,))
     writer = None
     if args.record is not None and args.hand_model != DEFAULT_HAND_MODEL:
         raise ExtractionError(f"{args.record}: --record draws {DEFAULT_HAND_MODEL}'s 15 angles, not yet "
@@ -216,11 +217,8 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
         else:
-            # Checked here without creating folders (the recordings module would create a
-            # missing one), so that a failed extraction leaves nothing behind.
-            if args.record.suffix != ".rrd":
-                raise ExtractionError(f"{args.record}: expected a recording file name ending in .rrd")
-            check_output_path(args.record)
+            # Checked here without creating folders, so that a failed extraction leaves nothing behind.
+            check_output_path(args.record, "--record", (".rrd",), overwrite=args.overwrite, inputs=(src,))
     timing = StaticMotionTiming(hold_s=args.hold, transition_s=args.transition, release_s=args.transition)
     config = ExtractionConfig(
         hand=args.hand,

@@ -16,8 +16,8 @@ from sila_core.control import CONTROLLERS, make_controller
 from sila_core.errors import ConfigError
 from sila_core.legibility import SPELLING_READOUT, SpellingResult, spell_score
 from sila_core.motion.readout import ReadoutConfig
-from sila_core.motion.reference import check_writable
 from sila_core.motion.words import FLUENT_RATE, TEACHING_RATE, SpellingConfig, compose
+from sila_core.util.io import check_output_file
 
 NAME = "spell"
 HELP = "Fingerspell a word with the simulated hand: its score per 2000 steps and the letters a reader sees."
@@ -31,10 +31,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", choices=sorted(CONTROLLERS), default="feedback",
                    help="without --policy: retargeting, feedback (default) or lookahead")
     p.add_argument("--policy", type=Path, default=None, help="a policy zip from `sila-orchestrate train` instead")
-    p.add_argument("--out", type=Path, default=None, help="also save the composed motion (Parquet)")
+    p.add_argument("--out", type=Path, default=None, help="also save the composed motion (FILE.parquet)")
     p.add_argument("--record", metavar="FILE.rrd", default=None, help="write a Rerun recording of the episode")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_hand_model_argument(p, "a policy's own, else paper15")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output file instead of refusing")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,13 +51,13 @@ def run(args: argparse.Namespace) -> int:
         policy_hand = policy.env_config.sim.hand_model
     hand = hand_for(args.hand_model, policy_hand, f"policy {args.policy}")
     motion = compose(args.text, config, hand)
+    inputs = (args.policy,) if args.policy is not None else ()
     record = None
     if args.record:
-        from orchestrator.recordings import check_recording_path
-
-        record = check_recording_path(args.record)
+        record = check_output_file(args.record, "--record", (".rrd",), overwrite=args.overwrite, inputs=inputs,
+                                   error=ConfigError)
     if args.out is not None:
-        check_writable(args.out)
+        check_output_file(args.out, "--out", (".parquet",), overwrite=args.overwrite, inputs=inputs, error=ConfigError)
     if args.policy is not None:
         controller = policy
         env_config = controller.env_config

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,7 +10,7 @@ from pathlib import Path
 import cv2
 
 from sila_core.errors import ConfigError, ExtractionError
-from sila_core.util.io import atomic_write
+from sila_core.util.io import atomic_write, check_output_file
 
 FOURCC = {".mp4": "mp4v", ".avi": "MJPG"}
 
@@ -48,17 +47,8 @@ def _device_label(device: int | str) -> str:
     return f"camera {device}" if isinstance(device, int) else str(device)
 
 
-def check_clip_path(out: Path) -> Path:
-    if out.suffix.lower() not in FOURCC:
-        raise ExtractionError(f"{out}: expected a file name ending in {' or '.join(sorted(FOURCC))}")
-    if out.is_dir():
-        raise ExtractionError(f"{out}: is a folder, expected a video file name")
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise ExtractionError(f"{out}: cannot write, folder {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise ExtractionError(f"{out}: cannot write, folder {parent} is not writable")
-    return out
+def check_clip_path(out: Path, overwrite: bool = True) -> Path:
+    return check_output_file(out, "--out", tuple(sorted(FOURCC)), overwrite=overwrite, error=ExtractionError)
 
 
 def record_clip(

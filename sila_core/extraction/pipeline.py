@@ -43,6 +43,7 @@ from sila_core.motion.holds import HoldConfig
 from sila_core.motion.letters import StaticMotionTiming, static_shape_motion
 from sila_core.motion.readout import ReadoutConfig, format_readout, read_motion, readout_json
 from sila_core.sim.contact import ProjectionConfig, project_frames
+from sila_core.util.io import check_output_file
 
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff"})
 HANDS = ("auto", "right", "left")
@@ -222,16 +223,10 @@ def iter_video_frames(path: Path) -> Iterator[np.ndarray]:
         cap.release()
 
 
-def check_output_path(path: Path) -> Path:
-    """Fail early (before any work) unless a file can be written at `path`."""
-    if path.is_dir():
-        raise ExtractionError(f"{path}: is a folder, expected a file name for the motion (.parquet)")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise ExtractionError(f"{path}: cannot write, folder {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise ExtractionError(f"{path}: cannot write, {parent if not path.exists() else path} is not writable")
-    return path
+def check_output_path(path: Path, what: str = "--out", suffixes: tuple[str, ...] = (".parquet",),
+                      overwrite: bool = True, inputs: tuple[Path, ...] = ()) -> Path:
+    """Fail early (before any work) unless a file can be written at `path` (sila_core.util.io's rule)."""
+    return check_output_file(path, what, suffixes, overwrite=overwrite, inputs=inputs, error=ExtractionError)
 
 
 class NoSigningHandError(ExtractionError):

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 import numbers
-import os
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from sila_core.errors import ConfigError, MotionError, shown
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS, hand_model
 from sila_core.model.spec import HandSpec
-from sila_core.util.io import atomic_write
+from sila_core.util.io import atomic_write, check_output_file
 
 # Angles beyond this cannot be joint angles at all (not a small excursion past a limit).
 MAX_ABS_ANGLE = math.pi
@@ -205,14 +204,9 @@ class ReferenceMotion:
         return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
 
 
-def check_writable(path: Path) -> None:
-    if path.is_dir():
-        raise MotionError(f"{path}: is a folder, expected a file name to write the motion to")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise MotionError(f"{path}: folder {parent} does not exist, expected an existing folder to write into")
-    if not os.access(parent, os.W_OK):
-        raise MotionError(f"{path}: folder {parent} is not writable")
+def check_writable(path: Path, overwrite: bool = True) -> None:
+    """The output-path rule of sila_core.util.io, for a motion (Parquet) file."""
+    check_output_file(path, "", (".parquet",), overwrite=overwrite, error=MotionError)
 
 
 def load_parquet(path: str | Path) -> ReferenceMotion:
