@@ -45,6 +45,83 @@ def _parquet(tmp_path: Path, column: str | None = None, values: Callable[[int], 
     return path
 
 
+def _times(values: Callable[[np.ndarray], None]) -> Callable[[int], pa.Array]:
+    def make(n: int) -> pa.Array:
+        t = np.arange(n) * 0.03
+        values(t)
+        return pa.array(t)
+    return make
+
+
+@pytest.mark.parametrize(("column", "values", "meta", "says"), [
+    ("time", _times(lambda t: t.__setitem__(3, np.nan)), None, "time of frame 3 is nan"),
+    ("time", _times(lambda t: t.__setitem__(slice(None), t[::-1])), None, "expected strictly increasing"),
+    ("time", _times(lambda t: t.__setitem__(slice(None), 0.0)), None, "expected strictly increasing"),
+    ("time", _times(lambda t: t.__setitem__(slice(None), t * 2)), None, "expected the frame duration"),
+    (None, None, {b"sila.fps": b"abc"}, "sila.fps 'abc', expected a number"),
+    (None, None, {b"sila.fps": b"-30"}, "expected a positive number"),
+    (None, None, {b"sila.fps": b"10.0"}, "disagree"),
+    (None, None, {b"sila.loop": b"sideways"}, "sila.loop 'sideways', expected one of wrap, none"),
+    (None, None, {b"sila.format": b"sila-motion-99"}, "sila.format 'sila-motion-99', expected sila-motion-1"),
+])
+def test_parquet_motions_are_validated_completely(tmp_path: Path, column, values, meta, says: str) -> None:
+    path = _parquet(tmp_path, column, values, meta)
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    assert _one_line(err.value, says).startswith(f"{path}: ")
+
+
+def test_deepmimic_loop_and_frame_durations_are_validated(tmp_path: Path) -> None:
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps({"Loop": "sideways", "Frames": [FRAME] * 3}))
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    _one_line(err.value, '"Loop" \'sideways\', expected one of wrap, none')
+    path.write_text(json.dumps({"Loop": "wrap", "Frames": [FRAME, [0.3] + FRAME[1:], FRAME, FRAME]}))
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    _one_line(err.value, "frame 1 lasts 0.3 s")
+    path.write_text(json.dumps({"Loop": "none", "Frames": [FRAME] * 3}))
+    assert load_motion(path).loop is False
+
+
+@pytest.mark.parametrize("name", ["m.txt", "m.json", "m"])
+def test_parquet_content_under_another_name_is_refused(tmp_path: Path, name: str) -> None:
+    path = tmp_path / name
+    path.write_bytes(SHIPPED_A.read_bytes())
+    with pytest.raises(MotionError) as err:
+        load_motion(path)
+    _one_line(err.value, "holds Parquet but is named", "expected a .parquet name")
+
+
+def test_only_regular_files_are_read(tmp_path: Path) -> None:
+    import os
+
+    fifo = tmp_path / "m.parquet"
+    os.mkfifo(fifo)  # opening it would wait for a writer forever
+    with pytest.raises(MotionError) as err:
+        load_motion(fifo)
+    _one_line(err.value, "is a special file")
+    loop = tmp_path / "loop.parquet"
+    loop.symlink_to(loop)
+    with pytest.raises(MotionError) as err:
+        load_motion(loop)
+    _one_line(err.value, "a symlink loop")
+    dangling = tmp_path / "gone.parquet"
+    dangling.symlink_to(tmp_path / "nothing.parquet")
+    with pytest.raises(MotionError) as err:
+        load_motion(dangling)
+    _one_line(err.value, "a symlink to nothing")
+
+
+def test_an_angle_is_reported_with_its_sign() -> None:
+    angles = np.full((3, 15), 0.5)
+    angles[1, 2] = -50.0
+    with pytest.raises(MotionError) as err:
+        ReferenceMotion("x", angles, 0.03)
+    _one_line(err.value, "angle -50.000 is beyond +/-pi")
+
+
 @pytest.mark.parametrize(("column", "values", "holds"), [
     ("index_pip", lambda n: pa.array([f"x{i}" for i in range(n)]), "string"),
     ("index_pip", lambda n: pa.array([[1.0, 2.0]] * n), "list"),

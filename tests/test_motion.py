@@ -152,20 +152,28 @@ def test_small_excursions_are_clipped_with_one_warning() -> None:
 
 
 def test_nothing_is_written_on_failure(tmp_path: Path) -> None:
-    with pytest.raises(MotionError, match="does not exist"):
-        random_motion(0).save(tmp_path / "no" / "such" / "m.parquet")
-    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "a_file").write_text("not a folder")
+    with pytest.raises(MotionError, match="a_file is a file, expected a folder"):
+        random_motion(0).save(tmp_path / "a_file" / "such" / "m.parquet")
+    with pytest.raises(MotionError, match="ending in .parquet"):
+        random_motion(0).save(tmp_path / "m.txt")  # Parquet bytes under another name
+    assert [p.name for p in tmp_path.iterdir()] == ["a_file"]
     locked = tmp_path / "locked"
     locked.mkdir()
     os.chmod(locked, 0o500)
     try:
         if os.access(locked, os.W_OK):
             pytest.skip("running as a user who can write anywhere; permission bits do not apply")
-        with pytest.raises(MotionError, match="not writable"):
+        with pytest.raises(MotionError, match="cannot write in"):
             random_motion(0).save(locked / "m.parquet")
         assert list(locked.iterdir()) == []
     finally:
         os.chmod(locked, 0o700)
+
+
+def test_missing_folders_are_created_when_the_motion_is_written(tmp_path: Path) -> None:
+    path = random_motion(0).save(tmp_path / "no" / "such" / "m.parquet")
+    assert load_motion(path).num_frames == random_motion(0).num_frames
 
 
 def test_saved_files_get_normal_permissions(tmp_path: Path) -> None:

@@ -9,9 +9,12 @@ differences between frames), so angle and velocity are consistent.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import numbers
+import os
+import stat
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +37,12 @@ DEEPMIMIC_FRAME_WIDTH = 1 + 3 + 4 + NUM_JOINTS  # duration, root xyz, root quat 
 # is far beyond any camera, and a minute a frame is no motion to imitate.
 MIN_FRAME_S = 1e-4
 MAX_FRAME_S = 60.0
+MOTION_FORMATS = ("sila-motion-1",)  # sila.format values this reader understands
+LOOP_MODES = ("wrap", "none")  # sila.loop, and DeepMimic's "Loop"
+# How far a frame's time step, or 1/fps, may stray from the frame duration: SiLa writes them
+# exactly; a foreign table's times rounded to milliseconds stray up to ~3% at 30 fps.
+TIME_STEP_TOLERANCE = 0.05
+FPS_TOLERANCE = 1e-6
 
 
 def check_frame_duration(value: object, label: str) -> None:
@@ -86,7 +95,7 @@ class ReferenceMotion:
             bad = int(np.sum(~np.isfinite(angles)))
             raise MotionError(f"{label}: {bad} angle value(s) are NaN or inf, expected finite radians")
         if np.any(np.abs(angles) > MAX_ABS_ANGLE):
-            worst = float(np.max(np.abs(angles)))
+            worst = float(angles.flat[int(np.argmax(np.abs(angles)))])  # with its sign: -50 is not 50
             raise MotionError(
                 f"{label}: angle {worst:.3f} is beyond +/-pi, expected joint angles in radians within [0, 2]"
             )
@@ -210,9 +219,7 @@ def check_writable(path: Path, overwrite: bool = True) -> None:
 
 
 def load_parquet(path: str | Path) -> ReferenceMotion:
-    path = Path(path)
-    if path.is_dir():  # pyarrow would read a folder as a dataset of its files
-        raise MotionError(f"{path}: is a folder, expected a SiLa Parquet motion file")
+    path = check_motion_file(path)  # pyarrow would read a folder as a dataset of its files
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as exc:
@@ -241,16 +248,14 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
                               "expected a SiLa motion table") from None
     angles = np.column_stack([table.column(n).to_numpy(zero_copy_only=False).astype(np.float64) for n in joint_names])
     times = table.column("time").to_numpy(zero_copy_only=False).astype(np.float64)
-    if "sila.frame_duration" in meta:
-        try:
-            frame_duration = float(meta["sila.frame_duration"])
-        except ValueError:
-            raise MotionError(f"{path}: sila.frame_duration {shown(meta['sila.frame_duration'])}, "
-                              "expected a number of seconds") from None
-    elif len(times) >= 2:
-        frame_duration = float(np.median(np.diff(times)))
-    else:
-        raise MotionError(f"{path}: cannot tell the frame duration, expected at least 2 frames")
+    frame_duration = _parquet_frame_duration(path, meta, times)
+    loop = meta.get("sila.loop", "wrap")
+    if loop not in LOOP_MODES:
+        raise MotionError(f"{path}: sila.loop {shown(loop)}, expected one of {', '.join(LOOP_MODES)}")
+    fmt = meta.get("sila.format")
+    if fmt is not None and fmt not in MOTION_FORMATS:
+        raise MotionError(f"{path}: sila.format {shown(fmt)}, expected {' or '.join(MOTION_FORMATS)} "
+                          "(a newer SiLa may have written it)")
     extra = {k[len("sila.meta.") :]: v for k, v in meta.items() if k.startswith("sila.meta.")}
     name = meta.get("sila.name", path.stem)
     source = meta.get("sila.source", str(path))
@@ -258,11 +263,54 @@ def load_parquet(path: str | Path) -> ReferenceMotion:
         name=name,
         angles=angles,
         frame_duration=frame_duration,
-        loop=meta.get("sila.loop", "wrap") != "none",
+        loop=loop != "none",
         source=source,
         metadata=extra,
         hand_model=hand,
     ))
+
+
+def _parquet_frame_duration(path: Path, meta: dict[str, str], times: np.ndarray) -> float:
+    """The frame duration a table states, checked against its fps and its time column (finite and
+    strictly increasing, one frame duration apart): the reader samples frame i at i * duration,
+    so times that say otherwise would be silently replayed at another speed."""
+    if times.size and not np.all(np.isfinite(times)):
+        i = int(np.nonzero(~np.isfinite(times))[0][0])
+        raise MotionError(f"{path}: time of frame {i} is {times[i]}, expected finite seconds")
+    steps = np.diff(times)
+    if steps.size and np.any(steps <= 0):
+        i = int(np.nonzero(steps <= 0)[0][0])
+        raise MotionError(f"{path}: time goes from {times[i]:.6g} to {times[i + 1]:.6g} s at frame {i + 1}, "
+                          "expected strictly increasing times")
+    stated = {}
+    for key in ("sila.frame_duration", "sila.fps"):
+        if key in meta:
+            try:
+                stated[key] = float(meta[key])
+            except ValueError:
+                unit = "a number of seconds" if key == "sila.frame_duration" else "a number of frames per second"
+                raise MotionError(f"{path}: {key} {shown(meta[key])}, expected {unit}") from None
+    fps = stated.get("sila.fps")
+    if fps is not None and not (math.isfinite(fps) and fps > 0):
+        raise MotionError(f"{path}: sila.fps {shown(meta['sila.fps'])}, expected a positive number of frames per second")
+    if "sila.frame_duration" in stated:
+        frame_duration = stated["sila.frame_duration"]
+        check_frame_duration(frame_duration, str(path))
+        if fps is not None and abs(fps * frame_duration - 1.0) > FPS_TOLERANCE:
+            raise MotionError(f"{path}: sila.fps {fps:g} and sila.frame_duration {frame_duration:g} s disagree "
+                              f"(1/fps is {1 / fps:.6g} s), expected one frame rate")
+    elif fps is not None:
+        frame_duration = 1.0 / fps
+    elif steps.size:
+        frame_duration = float(np.median(steps))
+    else:
+        raise MotionError(f"{path}: cannot tell the frame duration, expected at least 2 frames")
+    if steps.size and math.isfinite(frame_duration) and frame_duration > 0:
+        worst = int(np.argmax(np.abs(steps - frame_duration)))
+        if abs(steps[worst] - frame_duration) > TIME_STEP_TOLERANCE * frame_duration:
+            raise MotionError(f"{path}: frames {worst} and {worst + 1} are {steps[worst]:.6g} s apart, expected the "
+                              f"frame duration {frame_duration:.6g} s (evenly spaced times)")
+    return frame_duration
 
 
 def _named_by_path(path: Path, name: str, source: str, build: Callable[[], ReferenceMotion]) -> ReferenceMotion:
@@ -282,7 +330,7 @@ def _named_by_path(path: Path, name: str, source: str, build: Callable[[], Refer
 
 def load_deepmimic(path: str | Path, name: str | None = None) -> ReferenceMotion:
     """Load the DeepMimic JSON the paper's authors published (23 numbers a frame)."""
-    path = Path(path)
+    path = check_motion_file(path)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))  # JSON is UTF-8 whatever the locale
     except UnicodeDecodeError:
@@ -319,29 +367,57 @@ def load_deepmimic(path: str | Path, name: str | None = None) -> ReferenceMotion
     durations = data[:, 0]
     if np.any(durations[:-1] <= 0):
         raise MotionError(f"{path}: frame durations must be positive seconds")
+    frame_duration = float(np.median(durations[:-1]))
+    worst = int(np.argmax(np.abs(durations[:-1] - frame_duration)))
+    if abs(durations[worst] - frame_duration) > TIME_STEP_TOLERANCE * frame_duration:
+        raise MotionError(f"{path}: frame {worst} lasts {durations[worst]:.6g} s, expected every frame to last "
+                          f"{frame_duration:.6g} s (SiLa replays a motion at one frame rate)")
+    loop = doc.get("Loop", "wrap")
+    if not isinstance(loop, str) or loop.lower() not in LOOP_MODES:
+        raise MotionError(f'{path}: "Loop" {shown(loop)}, expected one of {", ".join(LOOP_MODES)}')
     return _named_by_path(path, name or path.stem, str(path), lambda: ReferenceMotion(
         name=name or path.stem,
         angles=data[:, 8:],
-        frame_duration=float(np.median(durations[:-1])),
-        loop=str(doc.get("Loop", "wrap")).lower() == "wrap",
+        frame_duration=frame_duration,
+        loop=loop.lower() == "wrap",
         source=str(path),
         metadata={"format": "deepmimic"},
     ))
 
 
-def load_motion(path: str | Path) -> ReferenceMotion:
-    """Load a motion: Parquet (SiLa's format) or DeepMimic JSON (.json or .txt)."""
+def check_motion_file(path: str | Path) -> Path:
+    """Raise MotionError unless `path` is a regular file that can be opened (not a folder, FIFO,
+    device or socket: reading a FIFO would wait forever for a writer)."""
     path = Path(path)
     try:
-        if not path.exists():
-            raise MotionError(f"{path}: no such file, expected a motion (.parquet, or DeepMimic .json/.txt)")
-        if path.is_dir():
-            raise MotionError(f"{path}: is a folder, expected a motion file")
+        st = os.stat(path)
+    except FileNotFoundError:
+        reason = "a symlink to nothing" if os.path.islink(path) else "no such file"
+        raise MotionError(f"{path}: {reason}, expected a motion (.parquet, or DeepMimic .json/.txt)") from None
+    except OSError as exc:  # a symlink loop, a name the OS refuses (too long), a file where a folder should be
+        reason = "a symlink loop" if exc.errno == errno.ELOOP else exc.strerror or type(exc).__name__
+        raise MotionError(f"{path}: cannot be read ({reason}), expected a motion file") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise MotionError(f"{path}: is a folder, expected a motion file")
+    if not stat.S_ISREG(st.st_mode):
+        raise MotionError(f"{path}: is a special file (FIFO, device or socket), expected a regular motion file")
+    return path
+
+
+def load_motion(path: str | Path) -> ReferenceMotion:
+    """Load a motion: Parquet (SiLa's format) or DeepMimic JSON (.json or .txt). The content
+    decides the format, and a name that says otherwise is refused."""
+    path = check_motion_file(path)
+    try:
         with path.open("rb") as fh:
             head = fh.read(4)
-    except OSError as exc:  # unreadable, or a name the OS refuses (too long)
+    except OSError as exc:  # unreadable
         raise MotionError(f"{path}: cannot be read ({exc.strerror or type(exc).__name__}), expected a motion file") from None
-    if head == b"PAR1" or path.suffix.lower() == ".parquet":
+    suffix = path.suffix.lower()
+    if head == b"PAR1" and suffix != ".parquet":
+        raise MotionError(f"{path}: holds Parquet but is named {suffix or 'without a suffix'}, "
+                          "expected a .parquet name for a SiLa motion table")
+    if head == b"PAR1" or suffix == ".parquet":
         return load_parquet(path)
     return load_deepmimic(path)
 

@@ -61,8 +61,6 @@ def check_output_file(path: str | Path, what: str = "", suffixes: tuple[str, ...
     err = error or SiLaError
     path = Path(path)
     label = _label(what, path)
-    if suffixes and path.suffix.lower() not in suffixes:
-        raise err(f"{label}: expected a file name ending in {' or '.join(suffixes)}")
     try:
         st = os.stat(path)
     except FileNotFoundError:
@@ -88,6 +86,8 @@ def check_output_file(path: str | Path, what: str = "", suffixes: tuple[str, ...
             raise err(f"{label}: exists, expected a new file name (or --overwrite to replace it)")
         if not os.access(path, os.W_OK):
             raise err(f"{label}: the existing file is not writable")
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise err(f"{label}: expected a file name ending in {' or '.join(suffixes)}")
     check_output_folder(path.parent if str(path.parent) else Path("."), what or str(path), error=err, file=path)
     return path
 
