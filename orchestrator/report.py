@@ -66,13 +66,13 @@ def load_sweep(folder: Path) -> tuple[dict[str, Any], list[dict[str, Any]], list
     folder = Path(folder)
     if not (folder / TRIALS_FILE).exists():
         raise ConfigError(f"{folder}: no {TRIALS_FILE}, expected a sweep folder (artifacts/<sweep>)")
+    trials = read_table(folder / TRIALS_FILE, TRIALS_SCHEMA).to_pylist()
+    curves = read_table(folder / CURVES_FILE, CURVES_SCHEMA).to_pylist()
     if not (folder / "spec.yaml").exists():  # report.md and the figures go only where a sweep wrote its spec
         raise ConfigError(f"{folder}: no spec.yaml, expected a sweep folder written by `sila-orchestrate sweep`")
     spec: Any = load_file(folder / "spec.yaml")
     if not isinstance(spec, dict):
         raise ConfigError(f"{folder / 'spec.yaml'}: {type(spec).__name__}, expected the spec mapping the sweep wrote")
-    trials = read_table(folder / TRIALS_FILE, TRIALS_SCHEMA).to_pylist()
-    curves = read_table(folder / CURVES_FILE, CURVES_SCHEMA).to_pylist()
     return spec, trials, curves
 
 

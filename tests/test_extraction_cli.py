@@ -94,9 +94,14 @@ def test_empty_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_unwritable_output(clips: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    out = tmp_path / "no" / "such" / "m.parquet"
+    (tmp_path / "a_file").write_text("not a folder")
+    out = tmp_path / "a_file" / "such" / "m.parquet"
     line = _fails(capsys, ["extract", str(clips["short"]), "--out", str(out)], "m.parquet", out)
-    assert "does not exist" in line
+    assert "a_file is a file, expected a folder" in line
+    existing = tmp_path / "old.parquet"
+    existing.write_bytes(b"the user's")
+    line = _fails(capsys, ["extract", str(clips["short"]), "--out", str(existing)], "old.parquet", out)
+    assert "exists" in line and "--overwrite" in line and existing.read_bytes() == b"the user's"
     folder_out = tmp_path / "a_folder"
     folder_out.mkdir()
     rc = main(["extract", str(clips["short"]), "--out", str(folder_out)])
@@ -107,10 +112,10 @@ def test_unwritable_output(clips: dict[str, Path], tmp_path: Path, capsys: pytes
 def test_bad_record_path(clips: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     pytest.importorskip("orchestrator.recordings")  # without it, --record is skipped with a warning
     out = tmp_path / "m.parquet"
-    rrd = tmp_path / "missing" / "x.rrd"
+    (tmp_path / "a_file").write_text("not a folder")
+    rrd = tmp_path / "a_file" / "x.rrd"
     argv = ["extract", str(clips["short"]), "--out", str(out), "--record", str(rrd)]
-    assert "does not exist" in _fails(capsys, argv, "x.rrd", out)
-    assert not rrd.parent.exists()
+    assert "a_file is a file, expected a folder" in _fails(capsys, argv, "x.rrd", out)
 
 
 def test_truncated_video(clips: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -132,10 +132,14 @@ def test_query_is_read_only(tmp_path: Path, monkeypatch):
     folder = _finished_folder(tmp_path, "sw")
     monkeypatch.chdir(tmp_path)
     assert query(folder, "SELECT count(*) AS n FROM trials")["n"].tolist() == [1]
+    assert query(folder, "WITH t AS (SELECT * FROM trials) SELECT count(*) AS n FROM t")["n"].tolist() == [1]
     for sql in ("COPY trials TO 'x.csv'", "ATTACH 'y.db' AS y", "SELECT * FROM read_csv('/etc/passwd')",
-                "SET enable_external_access = true", f"SELECT * FROM '{folder}/trials.parquet'"):
+                "SET enable_external_access = true", f"SELECT * FROM '{folder}/trials.parquet'",
+                "CREATE TABLE z (a INT)", "DELETE FROM trials", "INSERT INTO trials SELECT * FROM trials",
+                "SELECT 1; DROP TABLE trials", "WITH t AS (SELECT 1) INSERT INTO trials SELECT * FROM trials"):
         with pytest.raises(ConfigError, match="query failed"):
             query(folder, sql)
+    assert query(folder, "SELECT count(*) AS n FROM trials")["n"].tolist() == [1]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sw"]
 
 

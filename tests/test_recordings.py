@@ -140,11 +140,11 @@ def test_joint_transforms_follow_the_simulated_angles(result: EvaluationResult, 
 def test_unwritable_path_is_a_clear_error(tmp_path: Path) -> None:
     blocker = tmp_path / "file.txt"
     blocker.write_text("not a folder")
-    with pytest.raises(SiLaError, match="cannot create folder"):
+    with pytest.raises(SiLaError, match="file.txt is a file, expected a folder"):
         recordings.check_recording_path(blocker / "sub" / "x.rrd")
     with pytest.raises(SiLaError, match="ending in .rrd"):
         recordings.check_recording_path(tmp_path / "x.txt")
-    with pytest.raises(SiLaError, match="is a directory"):
+    with pytest.raises(SiLaError, match="is a folder"):
         (tmp_path / "d.rrd").mkdir()
         recordings.check_recording_path(tmp_path / "d.rrd")
 
@@ -163,7 +163,7 @@ def test_evaluate_record_checks_the_path_before_the_episode(
     code = main(["evaluate", "no-such-motion.parquet", "--record", str(blocker / "x.rrd")])
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "recording path" in err[0]
+    assert len(err) == 1 and "--record" in err[0] and "file.txt is a file" in err[0]
 
 
 def test_train_record_checks_the_path_before_training(

@@ -118,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite: expected one of them (go on with the run in --out, or replace it)")
     record = None
-    if getattr(args, "record", None):
+    if getattr(args, "record", None):  # a bad path fails before training
         record = check_output_file(args.record, "--record", (".rrd",), overwrite=args.overwrite,
                                    inputs=(args.motion,), error=ConfigError)
     motion = _motion(args.motion, getattr(args, "hand_model", None))
