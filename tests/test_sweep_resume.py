@@ -88,8 +88,11 @@ def test_ctrl_c_then_sigkill_then_resume_loses_and_repeats_no_trial(tmp_path: Pa
     unrecorded = running - set(before)
     assert unrecorded, "the kill should leave unrecorded trials running"
 
+    assert (folder / ".sila.lock").read_text().startswith(f"PID {proc.pid} on "), "the killed sweep's lock file"
     done = subprocess.run(_sweep_cmd(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
     assert done.returncode == 0, done.stderr
+    assert f"took over the lock left by PID {proc.pid} on " in done.stderr
+    assert not (folder / ".sila.lock").exists(), "a finished sweep removes its lock file"
     after = _rows(folder)
     ids = [r["trial_id"] for r in after]
     assert len(ids) == 8 and len(set(ids)) == 8, "no row lost or duplicated"
