@@ -4,6 +4,11 @@ that each refusal is clean.
 `extract` and `capture` run with --quiet: without it they print progress lines to stderr before
 any result, by design.
 
+The cases cover the spec, the motion and policy files, the numbers on the command line, output
+paths (unwritable, special, existing files without --overwrite, a run folder that holds a run),
+folders another writer holds (a live holder process keeps the lock while the case runs), and SQL
+that would write.
+
 Clean = exit status 2, stderr exactly one line (naming the thing and what was expected), no
 traceback, and nothing created, changed or removed in the case's folder (where default outputs
 land) or in the shared inputs. Each case runs the real CLI in a subprocess, in its own fresh folder.
@@ -39,6 +44,9 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED_A = REPO / "sila_core" / "motion" / "shipped" / "A.parquet"
 CASE_TIMEOUT_S = 90  # a hang guard: a clean refusal takes seconds
+# The template training (one PPO rollout of 64 steps) and the cases that must meet the same config.
+TINY_TRAIN = ["--steps", "64", "--n-envs", "1", "--env-workers", "0", "--no-async-rollouts", "--hidden", "16",
+              "--set", "n_steps=64", "--set", "batch_size=32", "--set", "n_epochs=1", "--no-progress"]
 
 
 @dataclass
@@ -102,6 +110,20 @@ def make_inputs(d: Path) -> None:
     _write_with(d / "A_edited_nan.parquet", with_column(joint, pa.array(nan)))  # a user's copy of a shipped motion
     big = t.column(joint).to_numpy() * 0 + 50.0
     _write_with(d / "angles_huge.parquet", with_column(joint, pa.array(big)))
+    times = t.column("time").to_numpy().copy()
+    with_nan = times.copy()
+    with_nan[3] = np.nan
+    for key, col in (("time_nan", with_nan), ("time_decreasing", times[::-1]), ("time_zero", times * 0),
+                     ("time_uneven", times * 2)):  # uneven: two frame durations apart, not one
+        _write_with(d / f"{key}.parquet", with_column("time", pa.array(col)))
+    for key, name, value in (("fps_text", b"sila.fps", b"abc"), ("fps_contradicts", b"sila.fps", b"10.0"),
+                             ("loop_sideways", b"sila.loop", b"sideways"), ("format_99", b"sila.format", b"sila-motion-99")):
+        _write_with(d / f"{key}.parquet", t.replace_schema_metadata({**meta, name: value}))
+    (d / "parquet_as.txt").write_bytes(SHIPPED_A.read_bytes())
+    (d / "parquet_as.json").write_bytes(SHIPPED_A.read_bytes())
+    os.mkfifo(d / "fifo.parquet")  # reading it would wait for a writer forever
+    (d / "loop.parquet").symlink_to(d / "loop.parquet")
+    (d / "dangling.parquet").symlink_to(d / "nothing.parquet")
     _write_with(d / "missing_joint.parquet", t.drop_columns([joint]).replace_schema_metadata(meta))
     _write_with(d / "one_frame.parquet", t.slice(0, 1).replace_schema_metadata(meta))
     _write_with(d / "no_rows.parquet", t.slice(0, 0).replace_schema_metadata(meta))
@@ -132,6 +154,8 @@ def make_inputs(d: Path) -> None:
     (d / "dm_frames_dict.json").write_text(json.dumps({"Frames": {"a": 1}}))
     (d / "dm_loop_obj.json").write_text(json.dumps({"Loop": {"x": [1] * 3}, "Frames": [frame[:5]] * 2}))
     (d / "dm_bool.json").write_text(json.dumps({"Frames": [frame[:-1] + [True], frame, frame]}))
+    (d / "dm_loop_sideways.json").write_text(json.dumps({"Loop": "sideways", "Frames": [frame] * 3}))
+    (d / "dm_uneven.json").write_text(json.dumps({"Frames": [frame, [0.3] + frame[1:], frame, frame]}))
     (d / "dm_big_int.json").write_text(json.dumps(dm).replace("0.9", "9" * 400, 1))  # overflows float64
     (d / "motion_dir").mkdir(exist_ok=True)
     # recordings
@@ -242,7 +266,40 @@ def _overwrite(name: str, data: bytes | Callable[[Path], bytes]) -> Callable[[Pa
 
 INPUTS = Path()
 SWEEP_TEMPLATE = Path()
+TRAIN_TEMPLATE = Path()
 FAKE_PORT = 0
+HOLDERS: dict[Path, subprocess.Popen] = {}  # case folder -> the process that holds a lock in it
+
+
+def _hold_lock(relative: str, then: Callable[[Path], None] | None = None) -> Callable[[Path], None]:
+    """A setup: another live process takes the lock of `case/relative` (created) and keeps it
+    until the case has run, as a concurrent sweep or training would."""
+    def setup(case: Path) -> None:
+        if then is not None:
+            then(case)
+        folder = case / relative
+        folder.mkdir(parents=True, exist_ok=True)
+        code = ("import sys, time\nfrom sila_core.util.lock import FolderLock\n"
+                "lock = FolderLock(sys.argv[1])\nprint('held', flush=True)\ntime.sleep(600)\n")
+        env = {**os.environ, "PYTHONPATH": str(REPO)}
+        proc = subprocess.Popen([sys.executable, "-c", code, str(folder)], stdout=subprocess.PIPE, text=True, env=env)
+        if proc.stdout is None or proc.stdout.readline().strip() != "held":
+            raise SystemExit(f"the lock holder for {folder} did not start")
+        HOLDERS[case] = proc
+    return setup
+
+
+def _existing(*names: str) -> Callable[[Path], None]:
+    """A setup: files the user already has under the names the case writes to."""
+    def setup(case: Path) -> None:
+        for name in names:
+            (case / name).parent.mkdir(parents=True, exist_ok=True)
+            (case / name).write_bytes(b"the user's own file, not to be overwritten\n")
+    return setup
+
+
+def _finished_run(case: Path) -> None:
+    shutil.copytree(TRAIN_TEMPLATE, case / "run")
 
 
 def _silent_server() -> int:
@@ -373,12 +430,16 @@ def cases() -> list[Case]:
         lambda case: ((case / "out").mkdir(), (case / "out" / "pd-x").write_text("x"),
                       shutil.copy(INPUTS / "good.yaml", case / spec)))
 
+    add("sweep folder held by another sweep", ["sweep", spec, *out], _hold_lock("out/pd-x", _sweep_folder(None)))
+    add("sweep new folder held by another sweep", ["sweep", good, *out], _hold_lock("out/pd-x"))
+
     # ---- train
     m = f"{i}/dur_tiny.parquet"
     a = str(SHIPPED_A)
     for f in ("nope.parquet", "motion_dir", "joint_str.parquet", "joint_list.parquet", "time_str.parquet",
               "dur_text.parquet", "dm_digits.json", "dm_nested.json", "A_edited_nan.parquet", "truncated.parquet",
-              "empty.parquet", "dur_tiny.parquet"):
+              "empty.parquet", "dur_tiny.parquet", "time_nan.parquet", "time_decreasing.parquet", "fps_text.parquet",
+              "loop_sideways.parquet", "parquet_as.txt", "fifo.parquet"):
         add(f"train motion {f}", ["train", f"{i}/{f}", "--steps", "64", "--no-progress"])
     train_args = {
         "seed 2**32": ["--seed", "4294967296"], "seed -1": ["--seed", "-1"], "seed text": ["--seed", "x"],
@@ -399,6 +460,20 @@ def cases() -> list[Case]:
     for name, extra in train_args.items():
         add(f"train {name}", ["train", a, "--steps", "64", "--no-progress", *extra])
     add("train bad motion, record newdir", ["train", m, "--steps", "64", "--record", "newdir/x.rrd"])
+    tr = ["train", a, "--steps", "64", "--no-progress"]
+    add("train out /proc/x", [*tr, "--out", "/proc/x"])
+    add("train out a/b/c under /proc", [*tr, "--out", "/proc/a/b/c"])
+    add("train record /proc/x.rrd", [*tr, "--record", "/proc/x.rrd"])
+    add("train record is a FIFO", [*tr, "--record", "fifo.rrd"], lambda case: os.mkfifo(case / "fifo.rrd"))
+    add("train out holds a finished run", [*tr, "--seed", "5", "--out", "run"], _finished_run)
+    add("train out holds a run, same config", [*tr, "--out", "run"], _finished_run)
+    add("train resume a finished run", ["train", a, *TINY_TRAIN, "--out", "run", "--resume"], _finished_run)
+    add("train resume another config", [*tr, "--seed", "5", "--out", "run", "--resume"], _finished_run)
+    add("train resume missing folder", [*tr, "--out", "nothing", "--resume"])
+    add("train resume empty folder", [*tr, "--out", "empty", "--resume"], lambda case: (case / "empty").mkdir())
+    add("train resume and overwrite", [*tr, "--out", "run", "--resume", "--overwrite"], _finished_run)
+    add("train record exists", [*tr, "--out", "new", "--record", "old.rrd"], _existing("old.rrd"))
+    add("train out held by another training", [*tr, "--out", "run"], _hold_lock("run"))
 
     # ---- evaluate
     for f in ("nope.parquet", "motion_dir", "a_file", "joint_str.parquet", "joint_list.parquet", "joint_bool.parquet",
@@ -409,7 +484,10 @@ def cases() -> list[Case]:
               "dm_nested.json", "dm_nested_frames.json", "dm_not_json.json", "dm_binary.json", "dm_no_frames.json",
               "dm_list.json", "dm_short_frame.json", "dm_str.json", "dm_null.json", "dm_one_frame.json",
               "dm_neg_dur.json", "dm_tiny_dur.json", "dm_nan.json", "dm_inf_angle.json", "dm_big_angle.json",
-              "dm_frames_dict.json", "dm_loop_obj.json"):
+              "dm_frames_dict.json", "dm_loop_obj.json", "time_nan.parquet", "time_decreasing.parquet",
+              "time_zero.parquet", "time_uneven.parquet", "fps_text.parquet", "fps_contradicts.parquet",
+              "loop_sideways.parquet", "format_99.parquet", "parquet_as.txt", "parquet_as.json", "fifo.parquet",
+              "loop.parquet", "dangling.parquet", "dm_loop_sideways.json", "dm_uneven.json"):
         add(f"evaluate motion {f}", ["evaluate", f"{i}/{f}", "--steps", "20"])
     add("evaluate tiny duration --json", ["evaluate", m, "--steps", "20", "--json"])
     add("evaluate tiny duration --record", ["evaluate", m, "--steps", "20", "--record", "rec/x.rrd"])
@@ -426,6 +504,10 @@ def cases() -> list[Case]:
     for f in ("nope.zip", "motion_dir", "policy_random.zip", "policy_empty.zip", "policy_bad_data.zip",
               "policy_bad_meta.zip", "policy_garbage_pth.zip", "policy_truncated.zip", "a_file"):
         add(f"evaluate policy {f}", ["evaluate", a, "--steps", "20", "--policy", f"{i}/{f}"])
+    add("evaluate record /proc/x.rrd", ["evaluate", a, "--steps", "20", "--record", "/proc/x.rrd"])
+    add("evaluate record exists", ["evaluate", a, "--steps", "20", "--record", "old.rrd"], _existing("old.rrd"))
+    add("evaluate record is a FIFO", ["evaluate", a, "--steps", "20", "--record", "f.rrd"],
+        lambda case: os.mkfifo(case / "f.rrd"))
     add("evaluate bad motion, record newdir", ["evaluate", f"{i}/joint_str.parquet", "--record", "newdir/x.rrd"])
 
     # ---- extract
@@ -442,21 +524,25 @@ def cases() -> list[Case]:
         "transition nan": ["--transition", "nan"], "record txt": ["--record", "x.txt"],
         "max-hands 3": ["--max-hands", "3"], "hand bogus": ["--hand", "middle"],
         "reader bogus": ["--reader", "robot"],
+        "out /proc/m.parquet": ["--out", "/proc/m.parquet"], "out exists": ["--out", "old.parquet"],
+        "record exists": ["--record", "old.rrd"], "record /proc/x.rrd": ["--record", "/proc/x.rrd"],
     }
     for name, extra in ex_args.items():
-        add(f"extract {name}", ["extract", shipped_img, "--out", "m.parquet", "--quiet", *extra])
+        add(f"extract {name}", ["extract", shipped_img, "--out", "m.parquet", "--quiet", *extra],
+            _existing("old.parquet", "old.rrd"))
 
     # ---- capture
     cap = {"seconds 0": ["--seconds", "0"], "seconds -1": ["--seconds", "-1"], "seconds nan": ["--seconds", "nan"],
            "seconds 1e9": ["--seconds", "1e9"], "fps -1": ["--fps", "-1"], "width -1": ["--width", "-1"],
            "out bad suffix": ["--out", "clip.txt"], "out under a file": ["--out", f"{i}/a_file/c.mp4"],
            "camera 99": ["--camera", "99"], "camera missing file": ["--camera", f"{i}/nope.mp4"],
-           "camera text file": ["--camera", f"{i}/a_file"], "no out": []}
+           "camera text file": ["--camera", f"{i}/a_file"], "no out": [], "out exists": ["--out", "old.mp4"],
+           "out /proc": ["--out", "/proc/c.mp4"]}
     for name, extra in cap.items():
         args = ["capture", "--quiet", "--seconds", "1", *extra]
         if name != "no out" and "--out" not in extra:
             args += ["--out", "clip.mp4"]
-        add(f"capture {name}", args)
+        add(f"capture {name}", args, _existing("old.mp4"))
 
     # ---- report
     add("report missing folder", ["report", "nope"])
@@ -469,6 +555,7 @@ def cases() -> list[Case]:
     add("report wrong curves", ["report", "out/pd-x"], _sweep_folder(_overwrite("curves.parquet", SHIPPED_A.read_bytes())))
     add("report binary spec.yaml", ["report", "out/pd-x"], _sweep_folder(_overwrite("spec.yaml", os.urandom(300))))
     add("report list spec.yaml", ["report", "out/pd-x"], _sweep_folder(_overwrite("spec.yaml", b"- 1\n")))
+    add("report folder without spec.yaml", ["report", "out/pd-x"], _sweep_folder(lambda f: (f / "spec.yaml").unlink()))
 
     # ---- query
     add("query missing folder", ["query", "nope", "SELECT 1"])
@@ -480,7 +567,12 @@ def cases() -> list[Case]:
                       "INSTALL": "INSTALL httpfs", "LOAD": "LOAD httpfs", "SET": "SET enable_external_access=true",
                       "file table": "SELECT * FROM 'out/pd-x/trials.parquet'", "EXPORT": "EXPORT DATABASE 'dump'",
                       "unknown table": "SELECT * FROM motions", "empty": "   ", "unknown column": "SELECT zeta FROM trials",
-                      "write_text": "SELECT * FROM glob('/*')"}.items():
+                      "write_text": "SELECT * FROM glob('/*')", "CREATE TABLE": "CREATE TABLE z (a INT)",
+                      "DELETE": "DELETE FROM trials", "INSERT": "INSERT INTO trials SELECT * FROM trials",
+                      "UPDATE": "UPDATE trials SET objective = 0", "DROP": "DROP TABLE trials",
+                      "two statements": "SELECT 1; DELETE FROM trials",
+                      "WITH INSERT": "WITH t AS (SELECT * FROM trials) INSERT INTO trials SELECT * FROM t",
+                      "PRAGMA": "PRAGMA database_list"}.items():
         add(f"query {name}", ["query", "out/pd-x", sql], _sweep_folder(None))
     add("query motion as trials", ["query", "out/pd-x", "SELECT count(*) FROM trials"],
         _sweep_folder(_overwrite("trials.parquet", SHIPPED_A.read_bytes())))
@@ -501,9 +593,12 @@ def cases() -> list[Case]:
         "out in a missing folder": ["--out", "nowhere/w.parquet"],
         "record bad suffix": ["--record", "w.txt"], "record under a file": ["--record", f"{i}/a_file/w.rrd"],
         "record is a folder": ["--record", f"{i}/motion_dir"], "unknown option": ["--colour", "red"],
+        "out /proc/x.parquet": ["--out", "/proc/x.parquet"], "out x.txt": ["--out", "x.txt"],
+        "out exists": ["--out", "old.parquet"], "record exists": ["--record", "old.rrd"],
+        "out is a FIFO": ["--out", f"{i}/fifo.parquet"], "record /proc/x.rrd": ["--record", "/proc/x.rrd"],
     }
     for name, extra in spell_args.items():
-        add(f"spell {name}", ["spell", "AB", *extra])
+        add(f"spell {name}", ["spell", "AB", *extra], _existing("old.parquet", "old.rrd"))
     for f in ("nope.zip", "motion_dir", "a_file", "policy_random.zip", "policy_empty.zip", "policy_bad_data.zip",
               "policy_bad_meta.zip", "policy_garbage_pth.zip", "policy_truncated.zip", "joint_str.parquet"):
         add(f"spell policy {f}", ["spell", "AB", "--policy", f"{i}/{f}", "--out", "w.parquet"])
@@ -516,7 +611,9 @@ def cases() -> list[Case]:
               "missing_joint.parquet", "one_frame.parquet", "no_rows.parquet", "dur_text.parquet", "dur_nan.parquet",
               "dur_tiny.parquet", "dur_huge.parquet", "meta_binary.parquet", "dm_digits.json", "dm_nested.json",
               "dm_nested_frames.json", "dm_not_json.json", "dm_binary.json", "dm_str.json", "dm_null.json",
-              "dm_nan.json", "dm_inf_angle.json", "dm_tiny_dur.json", "dm_bool.json", "dm_big_int.json"):
+              "dm_nan.json", "dm_inf_angle.json", "dm_tiny_dur.json", "dm_bool.json", "dm_big_int.json",
+              "time_zero.parquet", "fps_contradicts.parquet", "format_99.parquet", "parquet_as.json", "fifo.parquet",
+              "loop.parquet"):
         add(f"read motion {f}", ["read", f"{i}/{f}"])
     add("read library bogus", ["read", a, "--library", "greek"])
     add("read distance bogus", ["read", a, "--distance", "miles"])
@@ -574,6 +671,10 @@ def run_case(case: Case, root: Path, env: dict[str, str]) -> Outcome:
         rc, err = None, (exc.stderr or b"").decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
     seconds = time.monotonic() - t0
     after = _snapshot(folder, INPUTS)
+    holder = HOLDERS.pop(folder, None)
+    if holder is not None:
+        holder.kill()
+        holder.wait()
     changed = sorted(set(before) ^ set(after) | {p for p in before if p in after and before[p] != after[p]})
     changed = [os.path.relpath(p, folder) for p in changed]
     shutil.rmtree(folder, ignore_errors=True)
@@ -591,8 +692,18 @@ def make_sweep_template(root: Path, env: dict[str, str]) -> Path:
     return out / "pd-x"
 
 
+def make_train_template(root: Path, env: dict[str, str]) -> Path:
+    """One real finished training (one rollout), copied by the overwrite and resume cases."""
+    out = root / "train-template"
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "train", str(SHIPPED_A), *TINY_TRAIN,
+                           "--out", str(out)], env=env, capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0:
+        raise SystemExit(f"could not make the template training: {proc.stderr}")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    global INPUTS, SWEEP_TEMPLATE, FAKE_PORT
+    global INPUTS, SWEEP_TEMPLATE, TRAIN_TEMPLATE, FAKE_PORT
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-k", default="", help="only cases whose name contains this")
     ap.add_argument("--jobs", type=int, default=2)
@@ -611,6 +722,8 @@ def main(argv: list[str] | None = None) -> int:
         FAKE_PORT = _silent_server()
         todo = [c for c in cases() if args.k in c.name]
         SWEEP_TEMPLATE = make_sweep_template(root, env)
+        if any(c.setup is _finished_run for c in todo):
+            TRAIN_TEMPLATE = make_train_template(root, env)
         t0 = time.monotonic()
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:
             outcomes = list(pool.map(lambda c: run_case(c, root, env), todo))
