@@ -190,6 +190,25 @@ def test_evaluate_record_writes_a_recording(tmp_path: Path, capsys: pytest.Captu
     assert "recording:" in capsys.readouterr().err
 
 
+def test_evaluate_record_refuses_an_existing_file_and_clears_a_killed_writers_partial(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    motion = random_motion(1).save(tmp_path / "m.parquet")
+    out = tmp_path / "out.rrd"
+    leftover = tmp_path / ".out.rrd.0123456789ab.partial"  # what a SIGKILL mid-write leaves
+    leftover.write_bytes(b"half a recording")
+    assert main(["evaluate", str(motion), "--steps", "20", "--record", str(out)]) == 0
+    assert out.is_file() and not leftover.exists()
+    before = out.read_bytes()
+    capsys.readouterr()
+    assert main(["evaluate", str(motion), "--steps", "20", "--record", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "exists" in err[0] and "--overwrite" in err[0]
+    assert out.read_bytes() == before
+    assert main(["evaluate", str(motion), "--steps", "20", "--record", str(out), "--overwrite"]) == 0
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
 def test_interrupted_write_leaves_no_file(result: EvaluationResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     path = tmp_path / "x.rrd"
 
