@@ -20,6 +20,7 @@ import yaml
 
 from sila_core.errors import ConfigError
 from sila_core.errors import shown as _shown
+from sila_core.util.io import check_input_file
 
 MAX_BYTES = 256 * 1024  # the largest shipped spec is about 2 KB
 MAX_NODES = 20_000  # scalars, lists and mappings after alias expansion
@@ -83,6 +84,8 @@ def loads(text: str) -> Any:
 
 def load_file(path: Path) -> Any:
     """Read and parse a YAML file with the limits above. Errors are ConfigError naming `path`."""
+    if path.exists() and not path.is_dir():
+        check_input_file(path, "a YAML spec file", ConfigError)  # a FIFO would block the read forever
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:

@@ -112,6 +112,15 @@ def test_only_regular_files_are_read(tmp_path: Path) -> None:
     with pytest.raises(MotionError) as err:
         load_motion(dangling)
     _one_line(err.value, "a symlink to nothing")
+    from orchestrator.safe_yaml import load_file
+
+    os.mkfifo(tmp_path / "p.zip")
+    os.mkfifo(tmp_path / "s.yaml")
+    for read, error in ((lambda: load_policy(tmp_path / "p.zip"), PolicyError),
+                        (lambda: load_file(tmp_path / "s.yaml"), ConfigError)):
+        with pytest.raises(error) as err:
+            read()
+        _one_line(err.value, "is a special file")
 
 
 def test_an_angle_is_reported_with_its_sign() -> None:

@@ -27,7 +27,7 @@ from sila_core.learning.features import FEATURE_SETS, observation_layout, observ
 from sila_core.learning.normalize import ObsNormalizer
 from sila_core.model.hands import hand_model
 from sila_core.motion import ReferenceMotion
-from sila_core.util.io import atomic_write
+from sila_core.util.io import atomic_write, check_input_file
 
 # A policy saved for another observation layout (another size or meaning of the observation
 # vector) is refused at load time.
@@ -131,10 +131,7 @@ def load_policy(path: str | Path) -> PolicyController:
     A missing, damaged or foreign zip, or a damaged `sila_policy.json` in it, is a PolicyError
     naming `path`."""
     path = Path(path)
-    if path.is_dir():
-        raise PolicyError(f"{path}: is a folder, expected an SB3 policy .zip written by `sila-orchestrate train`")
-    if not path.is_file():
-        raise PolicyError(f"{path}: no such file, expected an SB3 policy .zip written by `sila-orchestrate train`")
+    check_input_file(path, "an SB3 policy .zip written by `sila-orchestrate train`", PolicyError)
     if not zipfile.is_zipfile(path):
         raise PolicyError(f"{path}: not a zip archive, expected an SB3 policy .zip")
     try:

@@ -9,12 +9,9 @@ differences between frames), so angle and velocity are consistent.
 
 from __future__ import annotations
 
-import errno
 import json
 import math
 import numbers
-import os
-import stat
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -28,7 +25,7 @@ from sila_core.errors import ConfigError, MotionError, shown
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER, NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS, hand_model
 from sila_core.model.spec import HandSpec
-from sila_core.util.io import atomic_write, check_output_file
+from sila_core.util.io import atomic_write, check_input_file, check_output_file
 
 # Angles beyond this cannot be joint angles at all (not a small excursion past a limit).
 MAX_ABS_ANGLE = math.pi
@@ -386,22 +383,8 @@ def load_deepmimic(path: str | Path, name: str | None = None) -> ReferenceMotion
 
 
 def check_motion_file(path: str | Path) -> Path:
-    """Raise MotionError unless `path` is a regular file that can be opened (not a folder, FIFO,
-    device or socket: reading a FIFO would wait forever for a writer)."""
-    path = Path(path)
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
-        reason = "a symlink to nothing" if os.path.islink(path) else "no such file"
-        raise MotionError(f"{path}: {reason}, expected a motion (.parquet, or DeepMimic .json/.txt)") from None
-    except OSError as exc:  # a symlink loop, a name the OS refuses (too long), a file where a folder should be
-        reason = "a symlink loop" if exc.errno == errno.ELOOP else exc.strerror or type(exc).__name__
-        raise MotionError(f"{path}: cannot be read ({reason}), expected a motion file") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise MotionError(f"{path}: is a folder, expected a motion file")
-    if not stat.S_ISREG(st.st_mode):
-        raise MotionError(f"{path}: is a special file (FIFO, device or socket), expected a regular motion file")
-    return path
+    """Raise MotionError unless `path` is a regular file (not a folder, FIFO, device or socket)."""
+    return check_input_file(path, "a motion file (.parquet, or DeepMimic .json/.txt)", MotionError)
 
 
 def load_motion(path: str | Path) -> ReferenceMotion:

@@ -92,6 +92,28 @@ def check_output_file(path: str | Path, what: str = "", suffixes: tuple[str, ...
     return path
 
 
+def check_input_file(path: str | Path, expected: str, error: type[Exception] | None = None) -> Path:
+    """Raise `error` with one line unless `path` is a regular file: not missing, not a folder, not
+    a FIFO, device or socket (reading a FIFO would wait forever for a writer), not a symlink loop."""
+    from sila_core.errors import SiLaError
+
+    err = error or SiLaError
+    path = Path(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        reason = "a symlink to nothing" if os.path.islink(path) else "no such file"
+        raise err(f"{path}: {reason}, expected {expected}") from None
+    except OSError as exc:  # a symlink loop, a name the OS refuses (too long), a file where a folder should be
+        reason = "a symlink loop" if exc.errno == errno.ELOOP else exc.strerror or type(exc).__name__
+        raise err(f"{path}: cannot be read ({reason}), expected {expected}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise err(f"{path}: is a folder, expected {expected}")
+    if not stat.S_ISREG(st.st_mode):
+        raise err(f"{path}: is a special file (FIFO, device or socket), expected {expected}")
+    return path
+
+
 def check_output_folder(folder: str | Path, what: str = "", *, error: type[Exception] | None = None,
                         file: Path | None = None) -> Path:
     """Raise `error` with one line unless `folder` is, or can be created as, a writable folder."""
