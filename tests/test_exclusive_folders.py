@@ -69,6 +69,7 @@ def _trials(folder: Path) -> list[tuple]:
 
 def test_a_second_sweep_on_the_same_folder_exits_2_at_once(ray_local, tmp_path: Path) -> None:
     doc = tiny_pd("pd-two", bounds=[1], trials_per_bound=3, steps=20)
+    doc["testing"] = {"trial_delay_s": 3.0}  # the first is surely still running when the second is refused
     spec = write_spec(tmp_path, doc)
     out, alone = tmp_path / "out", tmp_path / "alone"
     first = subprocess.Popen(_sweep(spec, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -78,14 +79,13 @@ def test_a_second_sweep_on_the_same_folder_exits_2_at_once(ray_local, tmp_path: 
         assert first.poll() is None, f"the first sweep ended early: {first.communicate()}"
         assert time.monotonic() < deadline
         time.sleep(0.05)
-    t0 = time.monotonic()
     second = subprocess.run(_sweep(spec, out), capture_output=True, text=True, timeout=TIMEOUT_S)
-    refused_in = time.monotonic() - t0
+    # Refused at once: while the first still runs, with one line and no summary (it ran no trial).
     assert first.poll() is None, "the first sweep should still be running when the second is refused"
     lines = second.stderr.strip().splitlines()
     assert second.returncode == 2 and len(lines) == 1, second.stderr
     assert f"in use by PID {first.pid} on {socket.gethostname()}" in lines[0]
-    assert refused_in < 30, f"refused only after {refused_in:.0f} s: before Ray, not after"  # a hang guard
+    assert second.stdout == ""
     out1, err1 = first.communicate(timeout=TIMEOUT_S)
     assert first.returncode == 0, err1
     # The folder is a single run's: the same trials and bests as the same sweep run alone.
