@@ -43,7 +43,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED_A = REPO / "sila_core" / "motion" / "shipped" / "A.parquet"
-CASE_TIMEOUT_S = 90  # a hang guard: a clean refusal takes seconds
+CASE_TIMEOUT_S = 90  # a hang guard (--timeout): a clean refusal takes seconds, a minute on a loaded host
 # The template training (one PPO rollout of 64 steps) and the cases that must meet the same config.
 TINY_TRAIN = ["--steps", "64", "--n-envs", "1", "--env-workers", "0", "--no-async-rollouts", "--hidden", "16",
               "--set", "n_steps=64", "--set", "batch_size=32", "--set", "n_epochs=1", "--no-progress"]
@@ -655,7 +655,7 @@ def _snapshot(*roots: Path) -> dict[str, tuple[int, int]]:
     return out
 
 
-def run_case(case: Case, root: Path, env: dict[str, str]) -> Outcome:
+def run_case(case: Case, root: Path, env: dict[str, str], timeout_s: float = CASE_TIMEOUT_S) -> Outcome:
     folder = Path(tempfile.mkdtemp(prefix="case-", dir=root))
     if case.setup is not None:
         case.setup(folder)
@@ -665,7 +665,7 @@ def run_case(case: Case, root: Path, env: dict[str, str]) -> Outcome:
     t0 = time.monotonic()
     try:
         proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", *args], cwd=folder, env=env,
-                              capture_output=True, text=True, timeout=CASE_TIMEOUT_S, stdin=subprocess.DEVNULL)
+                              capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL)
         rc, err = proc.returncode, proc.stderr
     except subprocess.TimeoutExpired as exc:
         rc, err = None, (exc.stderr or b"").decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
@@ -708,6 +708,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-k", default="", help="only cases whose name contains this")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", type=Path, default=None, help="also write every outcome as JSON")
+    ap.add_argument("--timeout", type=float, default=CASE_TIMEOUT_S, help="seconds before a case counts as hung")
+    ap.add_argument("--progress", action="store_true", help="print each case's outcome as it ends")
     args = ap.parse_args(argv)
     env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{os.environ.get('PYTHONPATH', '')}".rstrip(os.pathsep)}
     env.pop("DISPLAY", None)
@@ -726,7 +728,13 @@ def main(argv: list[str] | None = None) -> int:
             TRAIN_TEMPLATE = make_train_template(root, env)
         t0 = time.monotonic()
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            outcomes = list(pool.map(lambda c: run_case(c, root, env), todo))
+            def one(c: Case) -> Outcome:
+                o = run_case(c, root, env, args.timeout)
+                if args.progress:
+                    print(f"{'clean' if o.clean else 'NOT CLEAN'}  {o.seconds:5.1f} s  {c.name}", flush=True)
+                return o
+
+            outcomes = list(pool.map(one, todo))
         wall = time.monotonic() - t0
     finally:
         shutil.rmtree(root, ignore_errors=True)
