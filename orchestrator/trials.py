@@ -144,6 +144,8 @@ def sweep_motions(spec: SweepSpec) -> dict[str, ReferenceMotion]:
         if ref.startswith("shipped:") and spec.hand_model != "paper15":
             raise ConfigError(f"motion {ref}: SiLa's shipped letters are paper15's, expected motion files or "
                               f"random:SEED for hand model {spec.hand_model!r}")
+        if ref.startswith("random:"):  # a bad random:SEED fails here, not in every trial
+            resolve_motion(ref, spec.base_dir, spec.hand_model)
     return {ref: resolve_motion(ref, spec.base_dir, spec.hand_model) for ref in dict.fromkeys(refs)
             if not ref.startswith(("shipped:", "random:"))}
 

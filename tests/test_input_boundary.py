@@ -236,3 +236,10 @@ def test_unreachable_addresses_fail_fast_with_one_line(tmp_path: Path):
         assert done.returncode == 2 and time.monotonic() - t0 < 30
         assert len(done.stderr.strip().splitlines()) == 1 and "cannot reach" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("motion", ["random:abc", "random:" + "9" * 50])
+def test_a_bad_random_seed_fails_before_ray_starts(tmp_path: Path, motion: str):
+    with pytest.raises(ConfigError, match="expected random:SEED"):
+        run_sweep(spec_of(tiny_hp("hp-seed", motion=motion)), SweepOptions(out_root=tmp_path, quiet=True))
+    assert list(tmp_path.iterdir()) == []
