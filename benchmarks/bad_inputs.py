@@ -590,7 +590,7 @@ def cases() -> list[Case]:
         "hold-fraction -0.5": ["--hold-fraction", "-0.5"], "controller bogus": ["--controller", "magic"],
         "policy and controller": ["--policy", f"{i}/policy_random.zip", "--controller", "lookahead"],
         "out under a file": ["--out", f"{i}/a_file/w.parquet"], "out is a folder": ["--out", f"{i}/motion_dir"],
-        "out in a missing folder": ["--out", "nowhere/w.parquet"],
+        "out in a missing folder under a file": ["--out", f"{i}/a_file/nowhere/w.parquet"],
         "record bad suffix": ["--record", "w.txt"], "record under a file": ["--record", f"{i}/a_file/w.rrd"],
         "record is a folder": ["--record", f"{i}/motion_dir"], "unknown option": ["--colour", "red"],
         "out /proc/x.parquet": ["--out", "/proc/x.parquet"], "out x.txt": ["--out", "x.txt"],

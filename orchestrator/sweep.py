@@ -230,15 +230,21 @@ def run_sweep(spec: SweepSpec, options: SweepOptions | None = None) -> SweepSumm
     check_output_folder(folder, "sweep", error=ConfigError)
     if folder.exists() and not folder.is_dir():
         check_folder(spec, folder)  # its one-line refusal
-    lock = claim_folder(folder, "sweep")
+    # A cluster address is joined before the folder is made: Ray's C++ core can end the process
+    # there (a stale or silent address), where no cleanup of a half-made folder would run.
+    early = ray_backend.connect(opts.address) if opts.address is not None else None
     try:
-        return _run_locked(spec, opts, folder, lock.created, configs, motions, t0)
+        lock = claim_folder(folder, "sweep")
+        try:
+            return _run_locked(spec, opts, folder, lock.created, configs, motions, t0, early)
+        finally:
+            lock.release()
     finally:
-        lock.release()
+        ray_backend.shutdown(early)
 
 
 def _run_locked(spec: SweepSpec, opts: SweepOptions, folder: Path, created: Path | None, configs: Any, motions: Any,
-                t0: float) -> SweepSummary:
+                t0: float, cluster: ray_backend.Cluster | None) -> SweepSummary:
     recordings = opts.recordings or spec.recordings
     sched = None
     try:
@@ -257,7 +263,7 @@ def _run_locked(spec: SweepSpec, opts: SweepOptions, folder: Path, created: Path
         raise
     commit = git_commit()
     try:
-        cluster = ray_backend.connect(opts.address)
+        cluster = cluster or ray_backend.connect(opts.address)
     except BaseException:
         remove_created(created)
         raise
