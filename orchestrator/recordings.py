@@ -46,7 +46,8 @@ import rerun.blueprint as rrb
 
 from sila_core.errors import SiLaError
 from sila_core.evaluation import EvaluationResult
-from sila_core.model.hand import FINGERS, JOINT_KINDS, JOINT_NAMES, NUM_JOINTS, URDF_PATH
+from sila_core.model.hand import FINGERS, JOINT_KINDS, JOINT_NAMES, NUM_JOINTS
+from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
 from sila_core.util.io import check_output_file
 
 APPLICATION_ID = "sila"
@@ -245,15 +246,31 @@ def _style(rec: rr.RecordingStream, entity: str, name: str, color: tuple[int, in
 
 
 def joint_entity(joint: str, quantity: str, source: str) -> str:
-    """e.g. joint_entity("index_dip", "angle", "simulated") -> "joints/index/dip/angle/simulated"."""
-    finger, kind = joint.rsplit("_", 1)
+    """e.g. joint_entity("index_dip", "angle", "simulated") -> "joints/index/dip/angle/simulated"
+    (on human23, "index_mcp_abd" -> "joints/index/mcp_abd/...")."""
+    finger, kind = joint.split("_", 1)
     return f"joints/{finger}/{kind}/{quantity}/{source}"
 
 
 def pd_target_entity(joint: str) -> str:
     """e.g. pd_target_entity("index_dip") -> "joints/index/dip/pd_target"."""
-    finger, kind = joint.rsplit("_", 1)
+    finger, kind = joint.split("_", 1)
     return f"joints/{finger}/{kind}/pd_target"
+
+
+def _joint_groups(hand: str) -> dict[str, list[str]]:
+    """The hand's joints by finger (or forearm, wrist), in joint order: {"index": ["mcp", "pip", "dip"], ...}."""
+    groups: dict[str, list[str]] = {}
+    for joint in hand_model(hand).joint_names:
+        finger, kind = joint.split("_", 1)
+        groups.setdefault(finger, []).append(kind)
+    return groups
+
+
+def _shade(hand: str, joint: str) -> int:
+    """0, 1, 2: the joint's place in its finger, proximal to distal (the last shades share 2)."""
+    finger, kind = joint.split("_", 1)
+    return min(_joint_groups(hand)[finger].index(kind), 2)
 
 
 def _as_time_columns(steps: np.ndarray, seconds: np.ndarray, step_name: str, time_name: str) -> list[rr.TimeColumn]:
@@ -294,10 +311,11 @@ def _tint(rec: rr.RecordingStream, tree: rr.urdf.UrdfTree, kinds: dict[str, list
 
 
 def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np.ndarray,
-              indexes: list[rr.TimeColumn], kinds: dict[str, list[str]]) -> None:
+              indexes: list[rr.TimeColumn], kinds: dict[str, list[str]], hand: str = DEFAULT_HAND_MODEL) -> None:
     prefix = f"{source}_hand"
+    joint_names = hand_model(hand).joint_names
     tree = rr.urdf.UrdfTree.from_file_path(
-        URDF_PATH, entity_path_prefix=prefix, frame_prefix=f"{source}/",
+        urdf_path(hand), entity_path_prefix=prefix, frame_prefix=f"{source}/",
         static_transform_entity_path=f"{prefix}/tf_static",
     )
     # What log_urdf_to_recording would log, less the collision shapes: here they repeat the
@@ -310,7 +328,7 @@ def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np
     for joint in tree.joints():
         if joint.joint_type == "fixed":
             continue
-        j = JOINT_NAMES.index(joint.name)
+        j = joint_names.index(joint.name)
         # clamp=False: a simulated joint a hair past its limit is drawn where it really is.
         columns = joint.compute_transform_columns(angles[:, j].tolist(), clamp=False)
         rec.send_columns(f"{prefix}/joint_transforms/{joint.name}", indexes=indexes, columns=columns)
@@ -326,7 +344,9 @@ def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np
 SPELLING_ENTITY = "/spelling"
 
 
-def _evaluation_blueprint(terms: Iterable[str], spelling: bool = False) -> rrb.Blueprint:
+def _evaluation_blueprint(terms: Iterable[str], spelling: bool = False, hand: str = DEFAULT_HAND_MODEL) -> rrb.Blueprint:
+    groups = _joint_groups(hand)
+    robot = hand_model(hand).robot_name
     trail = rrb.VisibleTimeRanges(
         [
             rrb.VisibleTimeRange(STEP_TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seq=-TRAIL_STEPS),
@@ -341,8 +361,8 @@ def _evaluation_blueprint(terms: Iterable[str], spelling: bool = False) -> rrb.B
         contents=[
             "+ /reference_hand/**",
             "+ /simulated_hand/**",
-            "- /reference_hand/sila_hand/collision_geometries/**",
-            "- /simulated_hand/sila_hand/collision_geometries/**",
+            f"- /reference_hand/{robot}/collision_geometries/**",
+            f"- /simulated_hand/{robot}/collision_geometries/**",
         ],
         overrides={f"/{s}_hand/fingertip_trail": trail for s in SOURCES},
         # Look at the palms (which face -y) from the front and a little from the side, fingers up,
@@ -352,19 +372,19 @@ def _evaluation_blueprint(terms: Iterable[str], spelling: bool = False) -> rrb.B
     per_finger = [
         # Entity filters have no mid-path wildcard: one rule per joint.
         rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/joints/{finger}",
-                           contents=[f"+ $origin/{kind}/angle/**" for kind in JOINT_KINDS])
-        for finger in FINGERS
+                           contents=[f"+ $origin/{kind}/angle/**" for kind in kinds])
+        for finger, kinds in groups.items()
     ]
     per_finger_velocity = [
         rrb.TimeSeriesView(name=f"{finger} velocity (rad/s)", origin=f"/joints/{finger}",
-                           contents=[f"+ $origin/{kind}/velocity/**" for kind in JOINT_KINDS])
-        for finger in FINGERS
+                           contents=[f"+ $origin/{kind}/velocity/**" for kind in kinds])
+        for finger, kinds in groups.items()
     ]
     per_finger_target = [
         rrb.TimeSeriesView(name=f"{finger} PD target vs angle (rad)", origin=f"/joints/{finger}",
-                           contents=[r for kind in JOINT_KINDS
+                           contents=[r for kind in kinds
                                      for r in (f"+ $origin/{kind}/pd_target", f"+ $origin/{kind}/angle/simulated")])
-        for finger in FINGERS
+        for finger, kinds in groups.items()
     ]
     rewards = rrb.Tabs(
         rrb.TimeSeriesView(name="Reward terms", origin="/reward/terms"),
@@ -452,13 +472,14 @@ def write_evaluation_recording(result: EvaluationResult, path: Path, metadata: d
     }
     name = f"{meta.get('algorithm', result.controller)} on {result.motion}"
     spelling = any(entity.startswith(SPELLING_ENTITY) for entity in (events or {}))
-    with _atomic_recording(path, name, _evaluation_blueprint(trace.term_values, spelling)) as rec:
+    hand = result.hand_model
+    with _atomic_recording(path, name, _evaluation_blueprint(trace.term_values, spelling, hand)) as rec:
         rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # the hand's fingers point along +z
         _log_metadata(rec, f"SiLa evaluation: {name}", meta)
         # Hands first: a viewer streaming the file shows the 3D scene before the long series.
-        kinds = _visual_geometry_kinds(URDF_PATH)
-        _log_hand(rec, "reference", trace.ref_angles, trace.ref_tips, indexes, kinds)
-        _log_hand(rec, "simulated", trace.sim_angles, trace.sim_tips, indexes, kinds)
+        kinds = _visual_geometry_kinds(urdf_path(hand))
+        _log_hand(rec, "reference", trace.ref_angles, trace.ref_tips, indexes, kinds, hand)
+        _log_hand(rec, "simulated", trace.sim_angles, trace.sim_tips, indexes, kinds, hand)
         _log_joint_series(rec, result, indexes)
         _log_rewards(rec, result, indexes)
         for entity, items in (events or {}).items():
@@ -478,9 +499,9 @@ def _log_joint_series(rec: rr.RecordingStream, result: EvaluationResult, indexes
         ("velocity", "reference"): t.ref_velocities,
         ("velocity", "simulated"): t.sim_velocities,
     }
-    for j, joint in enumerate(JOINT_NAMES):
-        finger, kind = joint.rsplit("_", 1)
-        shade = JOINT_KINDS.index(kind)
+    for j, joint in enumerate(hand_model(result.hand_model).joint_names):
+        finger, kind = joint.split("_", 1)
+        shade = _shade(result.hand_model, joint)
         label = f"{finger} {kind.upper()}"
         for (quantity, source), values in data.items():
             entity = joint_entity(joint, quantity, source)

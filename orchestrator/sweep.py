@@ -13,7 +13,9 @@ Reliability, in order of what can go wrong:
 from __future__ import annotations
 
 import math
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -177,8 +179,15 @@ class _Scheduler:
 
     def run(self) -> None:
         submitted: dict[Any, Any] = {}
+        # Ctrl-C (and SIGTERM) only set a flag here, which the loop checks between polls: a
+        # KeyboardInterrupt raised by the default handler can land inside a garbage-collector
+        # callback (SQLAlchemy's, for one), where Python prints it and carries on.
+        signals: list[int] = []
+        previous = _catch_signals(signals)
         try:
             while True:
+                if signals:
+                    raise KeyboardInterrupt
                 self._fill()
                 for h in self.in_flight:
                     submitted.setdefault(h, utc_now())
@@ -207,6 +216,16 @@ class _Scheduler:
             ray_backend.cancel_running(list(self.in_flight), self.cluster)
             self.in_flight.clear()
             raise SweepInterrupted(cancelled, len(self.store.trials), self.store.folder) from None
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+
+
+def _catch_signals(caught: list[int]) -> dict[int, Any]:
+    """SIGINT and SIGTERM append to `caught` until restored; returns the handlers they had."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {signum: signal.signal(signum, lambda n, _frame: caught.append(n)) for signum in (signal.SIGINT, signal.SIGTERM)}
 
 
 def check_concurrency(spec: SweepSpec, cluster: ray_backend.Cluster) -> None:

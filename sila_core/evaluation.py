@@ -44,6 +44,7 @@ class EvaluationResult:
     total: float
     term_sums: dict[str, float]  # sum over steps of each weighted term; they add to `total`
     trace: EpisodeTrace
+    hand_model: str = "paper15"  # the hand simulated
 
     def summary(self) -> dict[str, float]:
         return {"total": self.total, **{f"sum_{k}": v for k, v in self.term_sums.items()}}
@@ -119,6 +120,7 @@ def evaluate(
         total=float(trace.reward.sum()),
         term_sums=term_sums,
         trace=trace,
+        hand_model=motion.hand_model,
     )
 
 

@@ -114,3 +114,17 @@ def test_fast_presets_train_save_and_load_on_human23(algo: str, tmp_path) -> Non
     assert 0 < score <= 200
     with pytest.raises(ConfigError, match="is for hand model 'paper15', expected one for 'human23'"):
         evaluate_policy(tmp_path / "model.zip", random_motion(7), steps=10)
+
+
+def test_a_human23_recording_loads_that_hands_urdf_and_every_joint(tmp_path) -> None:  # noqa: ANN001
+    from orchestrator.recordings import recording_entities, write_evaluation_recording
+
+    result = evaluate_retargeting(random_motion(8, hand="human23"), steps=40,
+                                  env_config=EnvConfig(sim=SimConfig(hand_model="human23")))
+    assert result.hand_model == "human23"
+    path = write_evaluation_recording(result, tmp_path / "h.rrd", {"seed": 0})
+    entities = recording_entities(path)
+    assert "/simulated_hand/human23" in entities  # the URDF's root, from Rerun's URDF loader
+    for joint in ("forearm_rot", "wrist_flex", "thumb_cmc_abd", "index_mcp_abd", "pinky_dip"):
+        finger, kind = joint.split("_", 1)
+        assert f"/joints/{finger}/{kind}/angle/simulated" in entities, joint
