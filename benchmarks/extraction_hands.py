@@ -34,9 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sila_core.extraction.fit import FitConfig, fit_frames
+from sila_core.extraction.fit import FitConfig, fit_frames, right_handed
 from sila_core.extraction.fit import fitted_landmarks as paper15_landmarks
-from sila_core.extraction.fit_tree import fit_tree_series, to_camera_right, tree_skeleton
+from sila_core.extraction.fit_tree import fit_tree_series, tree_skeleton
 from sila_core.extraction.fit_tree import fitted_landmarks as tree_landmarks
 from sila_core.extraction.mediapipe_hands import HandDetector
 from sila_core.extraction.pipeline import ExtractionConfig, _choose_track, _detect_video, image_files, read_image
@@ -65,7 +65,7 @@ def fit_hand(model: str, world: np.ndarray, image_xy: np.ndarray, right: bool, s
         fits = fit_tree_series(model, world, image_xy, right, config, sequential).fits
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     # Compare in the geometry the fit worked in (a left hand mirrored; distances are unchanged).
-    world_r, image_r = to_camera_right(world, image_xy, right)
+    world_r, image_r = right_handed(world, image_xy, right)
     n = len(fits)
     w_rms, i_rms, at_limit = np.full(n, np.nan), np.full(n, np.nan), np.zeros(n, dtype=bool)
     sk = tree_skeleton(model) if model != "paper15" else None

@@ -194,9 +194,11 @@ def test_real_photos_fit_closer_on_human23(shared_data) -> None:  # noqa: ANN001
     """The 20 photos of the digit 5 (all detected): a static human23 motion, fingers open, and the
     fitted landmarks nearer MediaPipe's than paper15's are (benchmarks/extraction_hands.py measured,
     2026-12-23, on these 20: world RMS median 19.2 mm against 23.8; image 6.4 against 9.9)."""
-    from sila_core.extraction.fit import fit_frames  # noqa: PLC0415
+    from sila_core.extraction.fit import (
+        fit_frames,  # noqa: PLC0415
+        right_handed,  # noqa: PLC0415
+    )
     from sila_core.extraction.fit import fitted_landmarks as paper15_landmarks  # noqa: PLC0415
-    from sila_core.extraction.fit_tree import to_camera_right  # noqa: PLC0415
     from sila_core.extraction.pipeline import extract_images  # noqa: PLC0415
 
     folder = shared_data / "images" / "asl_digits" / "Dataset" / "5"
@@ -215,7 +217,7 @@ def test_real_photos_fit_closer_on_human23(shared_data) -> None:  # noqa: ANN001
         world = result.world_landmarks[i][None]
         xy = result.image_landmarks[i, :, :2][None]  # 100x100 photos: aspect 1, no correction
         right = result.hand == "right"
-        world_r, _ = to_camera_right(world, xy, right)
+        world_r, _ = right_handed(world, xy, right)
         fw = paper15_landmarks(fit_frames(world, xy, right, sequential=False)[0].params)[0]
         rms["paper15"].append(np.sqrt(((fw - world_r[0]) ** 2).sum(axis=1).mean()))
         fw = fitted_landmarks(sk, fit_tree_series(HAND, world, xy, right, sequential=False).fits[0].params)[0]

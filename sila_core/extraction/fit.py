@@ -24,8 +24,10 @@ by frame, each frame started from the previous solution.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 import numpy as np
 
@@ -343,6 +345,35 @@ def fitted_landmarks(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return params[_SW] * rx + params[_TW], params[_SI] * rx[:, :2] + params[_TI]
 
 
+def right_handed(world: np.ndarray, image_xy: np.ndarray, right: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Landmarks as a right hand's: a left hand mirrored in x (world and image)."""
+    world = np.asarray(world, dtype=np.float64)
+    image_xy = np.asarray(image_xy, dtype=np.float64)
+    if not right:
+        world, image_xy = mirror(world), image_xy * np.array([-1.0, 1.0])
+    return world, image_xy
+
+
+def warm_started(world: np.ndarray, image_xy: np.ndarray, sequential: bool,
+                 start: Callable[[int], np.ndarray], fit: Callable[[int, np.ndarray, np.ndarray | None], Any]) -> list:
+    """Each frame's fit, None where a landmark is missing. A frame after a gap (or every frame,
+    without `sequential`) starts from `start(i)`; the others from the previous fit's parameters,
+    with its angles as the prior. `fit(i, start, prior)` returns an object with both."""
+    out: list = []
+    prev = None
+    for i in range(world.shape[0]):
+        if not (np.all(np.isfinite(world[i])) and np.all(np.isfinite(image_xy[i]))):
+            prev = None  # a gap: start afresh after it
+            out.append(None)
+            continue
+        if prev is None or not sequential:
+            prev = fit(i, start(i), None)
+        else:
+            prev = fit(i, prev.params, prev.angles)
+        out.append(prev)
+    return out
+
+
 def fit_frames(
     world: np.ndarray,
     image_xy: np.ndarray,
@@ -352,25 +383,12 @@ def fit_frames(
 ) -> list[FrameFit | None]:
     """Each frame's `FrameFit` (None where a landmark is missing), in right-hand geometry; see
     `fit_series`."""
-    world = np.asarray(world, dtype=np.float64)
-    image_xy = np.asarray(image_xy, dtype=np.float64)
-    if not right:
-        world, image_xy = mirror(world), image_xy * np.array([-1.0, 1.0])
-    out: list[FrameFit | None] = []
-    prev: FrameFit | None = None
-    for i in range(world.shape[0]):
-        if not (np.all(np.isfinite(world[i])) and np.all(np.isfinite(image_xy[i]))):
-            prev = None  # a gap: start afresh after it
-            out.append(None)
-            continue
-        if prev is None or not sequential:
-            start = initial_params(world[i], image_xy[i], angles_from_landmarks(world[i]))
-            prior = None
-        else:
-            start, prior = prev.params, prev.angles
-        prev = fit_frame(world[i], image_xy[i], start, config, prior)
-        out.append(prev)
-    return out
+    world, image_xy = right_handed(world, image_xy, right)
+    return warm_started(
+        world, image_xy, sequential,
+        lambda i: initial_params(world[i], image_xy[i], angles_from_landmarks(world[i])),
+        lambda i, start, prior: fit_frame(world[i], image_xy[i], start, config, prior),
+    )
 
 
 def fit_series(

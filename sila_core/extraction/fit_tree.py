@@ -32,8 +32,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from sila_core.errors import ConfigError
-from sila_core.extraction.angles import NUM_LANDMARKS, angles_from_landmarks, mirror
-from sila_core.extraction.fit import _PALM, FitConfig, _similarity, residual_weights
+from sila_core.extraction.angles import NUM_LANDMARKS, angles_from_landmarks
+from sila_core.extraction.fit import _PALM, FitConfig, _similarity, residual_weights, right_handed, warm_started
 from sila_core.model.kinematics import HandKinematics
 
 # MediaPipe's camera axes (image and world landmarks alike: x to the image's right, y down, z away
@@ -317,15 +317,6 @@ def fit_tree_frame(
     return TreeFit(np.clip(p[:n], sk.lower, sk.upper), p, float(sol.cost), int(sol.nfev))
 
 
-def to_camera_right(world: np.ndarray, image_xy: np.ndarray, right: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Landmarks as a right hand: a left hand mirrored in x (world and image), as `fit.fit_series` does."""
-    world = np.asarray(world, dtype=np.float64)
-    image_xy = np.asarray(image_xy, dtype=np.float64)
-    if not right:
-        world, image_xy = mirror(world), image_xy * np.array([-1.0, 1.0])
-    return world, image_xy
-
-
 @dataclass(frozen=True)
 class TreeSeries:
     """angles (T, n), NaN rows where a landmark is missing; fits: each frame's `TreeFit` (or None)."""
@@ -346,20 +337,14 @@ def fit_tree_series(
     camera axes (NaN rows give NaN). sequential: a video (warm start and prior from the previous
     detected frame); False: independent images."""
     sk = tree_skeleton(hand)
-    world, image_xy = to_camera_right(world, image_xy, right)
+    world, image_xy = right_handed(world, image_xy, right)
+    fits: list[TreeFit | None] = warm_started(
+        world, image_xy, sequential,
+        lambda i: initial_tree_params(sk, world[i], image_xy[i]),
+        lambda i, start, prior: fit_tree_frame(sk, world[i], image_xy[i], start, config, prior),
+    )
     angles = np.full((world.shape[0], sk.num_joints), np.nan)
-    fits: list[TreeFit | None] = []
-    prev: TreeFit | None = None
-    for i in range(world.shape[0]):
-        if not (np.all(np.isfinite(world[i])) and np.all(np.isfinite(image_xy[i]))):
-            prev = None  # a gap: start afresh after it
-            fits.append(None)
-            continue
-        if prev is None or not sequential:
-            start, prior = initial_tree_params(sk, world[i], image_xy[i]), None
-        else:
-            start, prior = prev.params, prev.angles
-        prev = fit_tree_frame(sk, world[i], image_xy[i], start, config, prior)
-        fits.append(prev)
-        angles[i] = prev.angles
+    for i, f in enumerate(fits):
+        if f is not None:
+            angles[i] = f.angles
     return TreeSeries(angles, fits)
