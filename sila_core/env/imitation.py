@@ -28,7 +28,7 @@ import numpy as np
 
 from sila_core.env.config import EnvConfig
 from sila_core.env.reward import FIXED_ROOT_ERROR, TERMS, RewardTerms
-from sila_core.env.step_kernel import ABSOLUTE, RESIDUAL_CLIP, RESIDUAL_SYMMETRIC, EnvKernels, Q, env_targets
+from sila_core.env.step_kernel import ABSOLUTE, RESIDUAL_CLIP, RESIDUAL_SYMMETRIC, EnvKernels, Q, env_targets, obs_size
 from sila_core.errors import ConfigError
 from sila_core.model.hand import NUM_JOINTS, SEGMENT_LINKS, TIP_LINKS
 from sila_core.model.kinematics import HandKinematics
@@ -50,7 +50,7 @@ def obs_bounds(num_joints: int, num_links: int) -> tuple[np.ndarray, np.ndarray]
 
 # paper15's sizes (the paper's hand); an env has its own hand's as `num_joints`, `num_links`.
 NUM_LINKS = len(SEGMENT_LINKS) + len(TIP_LINKS)
-OBS_SIZE = 1 + 2 * NUM_JOINTS + 3 * NUM_LINKS + 4 * len(SEGMENT_LINKS)
+OBS_SIZE = obs_size(NUM_JOINTS, NUM_LINKS)
 OBS_LOW, OBS_HIGH = obs_bounds(NUM_JOINTS, NUM_LINKS)
 
 

@@ -236,6 +236,12 @@ def work_layout(n: int, n_links: int) -> dict[str, slice]:
     return out
 
 
+def obs_size(num_joints: int, num_links: int) -> int:
+    """The observation's size for n joints and L reported links (L - 5 segment links, then 5 tips):
+    the phase, angles, velocities, link positions and segment orientations."""
+    return 1 + 2 * num_joints + 3 * num_links + 4 * (num_links - 5)
+
+
 # paper15's layout (15 joints, 20 links), and the offsets every hand shares.
 WORK_SLICES: dict[str, slice] = work_layout(15, 20)
 WORK_SIZE = WORK_SLICES["values"].stop
@@ -410,7 +416,7 @@ class EnvKernels:
                 dtype=np.float64)
             self._tree = np.zeros((0, 18))
             self._frames = np.zeros((0, 12))
-        self.obs_size = 1 + 2 * n + 3 * n_links + 4 * (n_links - 5)
+        self.obs_size = obs_size(n, n_links)
         self._params = np.concatenate([np.asarray(scales, dtype=np.float64), np.asarray(weights, dtype=np.float64),
                                        [float(root_error), float(max_obs_velocity), float(n_links)]])
 

@@ -29,8 +29,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sila_core.env import OBS_SIZE, ImitationEnv
-from sila_core.env.step_kernel import tracking_features
+from sila_core.env import ImitationEnv
+from sila_core.env.step_kernel import obs_size, tracking_features
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 
@@ -64,11 +64,8 @@ TRACKING_JOINT_CHANNELS: tuple[slice, ...] = joint_channels(NUM_JOINTS)  # paper
 
 
 def _env_obs_size(hand: str) -> int:
-    if hand == DEFAULT_HAND_MODEL:
-        return OBS_SIZE
     spec = hand_model(hand)
-    n, links = spec.num_joints, len(spec.segment_links) + 5
-    return 1 + 2 * n + 3 * links + 4 * (links - 5)
+    return obs_size(spec.num_joints, len(spec.segment_links) + 5)
 
 
 def observation_size(features: str, hand: str = DEFAULT_HAND_MODEL) -> int:
