@@ -86,8 +86,8 @@ def test_motions_round_trip_with_their_hand(tmp_path) -> None:  # noqa: ANN001
     np.testing.assert_array_equal(back.angles, motion.angles)
     with pytest.raises(MotionError, match=r"expected \(frames, 23\) for hand model 'human23'"):
         ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="human23")
-    with pytest.raises(MotionError, match="hand_model: 'shadow', expected one of"):
-        ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="shadow")
+    with pytest.raises(MotionError, match="hand_model: 'allegro', expected one of"):
+        ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="allegro")
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])

@@ -59,9 +59,12 @@ def test_urdf_joints_and_limits_are_the_specs(name: str) -> None:
             info = p.getJointInfo(body, i, physicsClientId=client)
             if info[2] == p.JOINT_REVOLUTE:
                 revolute.append((info[1].decode(), info[8], info[9]))
-        assert [r[0] for r in revolute] == list(spec.joint_names)
-        np.testing.assert_allclose([r[1] for r in revolute], spec.lower, atol=1e-8)
-        np.testing.assert_allclose([r[2] for r in revolute], spec.upper, atol=1e-8)
+        # The joint vector's joints and the coupled ones (which follow a master: not in it).
+        expected = [j for j in spec.joints if not j.fixed]
+        assert [r[0] for r in revolute] == [j.name for j in expected]
+        assert [j.name for j in expected if j.mimic is None] == list(spec.joint_names)
+        np.testing.assert_allclose([r[1] for r in revolute], [j.lower for j in expected], atol=1e-8)
+        np.testing.assert_allclose([r[2] for r in revolute], [j.upper for j in expected], atol=1e-8)
     finally:
         p.disconnect(client)
 
@@ -162,8 +165,8 @@ def _closest_thumb_to_pinky(name: str) -> float:
 
 
 def test_unknown_hand_model_is_one_line() -> None:
-    with pytest.raises(ConfigError, match="hand_model: 'shadow', expected one of paper15, human23"):
-        check_hand_model("shadow")
+    with pytest.raises(ConfigError, match="hand_model: 'allegro', expected one of paper15, human23, shadow, leap"):
+        check_hand_model("allegro")
 
 
 def test_spec_validation_names_the_fault() -> None:
@@ -176,3 +179,58 @@ def test_spec_validation_names_the_fault() -> None:
         HandSpec("h", "h", "palm", (palm, seg), (Joint("j", "b", "a", upper=1.0),), marks)
     with pytest.raises(ConfigError, match="1 landmarks, expected 21"):
         HandSpec("h", "h", "palm", (palm, seg), (Joint("j", "palm", "a", upper=1.0),), marks[:1])
+
+
+@pytest.mark.parametrize("name", ["shadow", "leap"])
+def test_the_landmark_fit_refuses_a_coupled_or_four_fingered_hand(name: str) -> None:
+    from sila_core.extraction.fit_tree import TreeSkeleton
+
+    with pytest.raises(ConfigError, match=f"hand model '{name}': coupled joints or an absent finger"):
+        TreeSkeleton(name)
+
+
+def test_coupled_joints_follow_their_master_in_the_kinematics_and_the_simulator() -> None:
+    spec = hand_model("shadow")
+    assert spec.num_joints == 20 and len([j for j in spec.joints if not j.fixed]) == 24
+    names = spec.joint_names
+    q = np.array(spec.default)
+    q[names.index("index_j2")] = 1.2
+    q[names.index("pinky_j2")] = 0.4
+    full = spec.full_angles(q)
+    assert full["index_j1"] == 1.2 and full["pinky_j1"] == 0.4 and full["middle_j1"] == 0.0
+    with HandSim(SimConfig(self_collision=False, hand_model="shadow")) as sim:
+        sim.reset(np.array(spec.default))
+        for _ in range(480):
+            sim.step(q)
+        angles, _ = sim.joint_state()
+        assert np.abs(angles - q).max() < 0.01
+        joints = {p.getJointInfo(sim.body, i, physicsClientId=sim._client)[1].decode(): i
+                  for i in range(p.getNumJoints(sim.body, physicsClientId=sim._client))}
+        distal = p.getJointState(sim.body, joints["index_j1"], physicsClientId=sim._client)[0]
+        assert abs(distal - 1.2) < 0.01  # driven by its master's target
+        # The kinematics put the distal link where the simulator has it.
+        kin = HandKinematics(hand="shadow")
+        np.testing.assert_allclose(kin.forward(angles).positions, sim.state().link_positions, atol=2e-4)
+
+
+def test_coupling_and_absent_finger_validation_name_the_fault() -> None:
+    palm = Link("palm", "box", size=(0.1, 0.1, 0.1), mass=1.0, inertia=(1e-3, 1e-3, 1e-3))
+    a, b = Link("a", "segment", length=0.05, radius=0.01), Link("b", "segment", length=0.05, radius=0.01)
+    marks = (("palm", (0.0, 0.0, 0.0)),) * 21
+    with pytest.raises(ConfigError, match="joint j: mimic"):
+        Joint("j", "palm", "a", upper=1.0, mimic=("k", 0.0))
+    with pytest.raises(ConfigError, match="follows 'x', expected an earlier revolute joint"):
+        HandSpec("h", "h", "palm", (palm, a, b), (Joint("j", "palm", "a", upper=1.0),
+                                                  Joint("k", "a", "b", upper=1.0, mimic=("x", 1.0))), marks)
+    with pytest.raises(ConfigError, match=r"follows j to \[0, 2\], outside its limits"):
+        HandSpec("h", "h", "palm", (palm, a, b), (Joint("j", "palm", "a", upper=1.0),
+                                                  Joint("k", "a", "b", upper=1.0, mimic=("j", 2.0))), marks)
+    with pytest.raises(ConfigError, match="absent finger 'thumb'"):
+        HandSpec("h", "h", "palm", (palm, a), (Joint("j", "palm", "a", upper=1.0),), marks, absent_fingers=("thumb",))
+    spaced = list(marks)
+    spaced[20] = ("a", (0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match="the absent pinky's four landmarks must be one placeholder point"):
+        HandSpec("h", "h", "palm", (palm, a), (Joint("j", "palm", "a", upper=1.0),), tuple(spaced),
+                 absent_fingers=("pinky",))
+    leap = hand_model("leap")
+    assert leap.landmark_present == tuple(not n.startswith("pinky") for n in LANDMARK_NAMES)

@@ -124,7 +124,8 @@ def _tree_fk_into(angles, tree, frames, positions, quats):  # noqa: ANN001, ANN2
     reported links' positions and, where quats has rows, their orientations (xyzw, w >= 0).
 
     tree[k]: parent row (-1: the root), origin rotation (9), origin translation (3), axis (3),
-    joint index (-1: fixed), reported-link row (-1: none). frames[k]: rotation (9), position (3)."""
+    joint index (-1: fixed), reported-link row (-1: none), multiplier of the joint's angle (1, or a
+    coupled joint's: its joint index is then its master's). frames[k]: rotation (9), position (3)."""
     want_quats = quats.shape[0] > 0
     for k in range(tree.shape[0]):
         par = int(tree[k, 0])
@@ -149,7 +150,8 @@ def _tree_fk_into(angles, tree, frames, positions, quats):  # noqa: ANN001, ANN2
         j = int(tree[k, 16])
         if j >= 0:
             x, y, z = tree[k, 13], tree[k, 14], tree[k, 15]
-            cth, sth = math.cos(angles[j]), math.sin(angles[j])
+            theta = angles[j] * tree[k, 18]  # x 1.0 is exact: an uncoupled joint's angle as it is
+            cth, sth = math.cos(theta), math.sin(theta)
             C = 1.0 - cth
             m = (cth + x * x * C, x * y * C - z * sth, x * z * C + y * sth,
                  y * x * C + z * sth, cth + y * y * C, y * z * C - x * sth,
@@ -376,7 +378,8 @@ def tracking_features(obs, next_pose, next_vel, out):  # noqa: ANN001, ANN201
 class TreeChains:
     """Any hand's kinematic tree as the rows `_tree_fk_into` reads, from its URDF (the numbers the
     simulator loads): per link in parent-before-child order, its parent row, origin, axis, joint
-    index and, for the links the env reports (segment links then fingertips), their row."""
+    index and, for the links the env reports (segment links then fingertips), their row; a coupled
+    joint has its master's index and its multiplier."""
 
     def __init__(self, kinematics: HandKinematics) -> None:
         specs = kinematics._specs
@@ -385,10 +388,11 @@ class TreeChains:
         joint_of = {name: j for j, name in enumerate(kinematics.hand.joint_names)}
         rows = []
         for s in specs:
+            driver, ratio = (s.name, 1.0) if s.mimic is None else s.mimic
             rows.append([
                 order.get(s.parent, -1), *s.rotation.reshape(9), *s.translation,
                 *(s.axis if s.axis is not None else (0.0, 0.0, 0.0)),
-                joint_of[s.name] if s.axis is not None else -1, row_of.get(s.child, -1),
+                joint_of[driver] if s.axis is not None else -1, row_of.get(s.child, -1), ratio,
             ])
         self.tree = np.ascontiguousarray(rows, dtype=np.float64)
         self.n_links = len(kinematics.link_names)
@@ -414,7 +418,7 @@ class EnvKernels:
             self._chain = np.ascontiguousarray(np.concatenate(
                 [c.base_translation, c.col_y, c.col_z, c.lengths, c.base_quat, c.base_quat_times_x], axis=1),
                 dtype=np.float64)
-            self._tree = np.zeros((0, 18))
+            self._tree = np.zeros((0, 19))
             self._frames = np.zeros((0, 12))
         self.obs_size = obs_size(n, n_links)
         self._params = np.concatenate([np.asarray(scales, dtype=np.float64), np.asarray(weights, dtype=np.float64),

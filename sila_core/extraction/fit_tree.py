@@ -63,6 +63,10 @@ class TreeSkeleton:
     def __init__(self, hand: str) -> None:
         kin = HandKinematics(hand=hand)
         spec = kin.hand
+        if spec.coupled or spec.absent_fingers:
+            # A human's 21 landmarks fitted to a placeholder finger, or angles fitted to a joint
+            # that follows another, would be wrong; nor has such a hand the wrist this fit needs.
+            raise ConfigError(f"hand model {hand!r}: coupled joints or an absent finger, which this fit does not handle")
         self.hand = spec.name
         self.num_joints = spec.num_joints
         self.lower, self.upper = np.array(spec.lower, dtype=np.float64), np.array(spec.upper, dtype=np.float64)

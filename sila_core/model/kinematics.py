@@ -68,6 +68,7 @@ class _JointSpec:
     rotation: np.ndarray  # fixed origin rotation
     translation: np.ndarray
     axis: np.ndarray | None  # None for fixed joints
+    mimic: tuple[str, float] | None = None  # a coupled joint: (master, multiplier), from <mimic>
 
 
 @dataclass(frozen=True)
@@ -100,6 +101,8 @@ class HandKinematics:
             if j.get("type") == "revolute":
                 axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])
                 axis /= np.linalg.norm(axis)
+            mimic_el = j.find("mimic")
+            mimic = None if mimic_el is None else (mimic_el.get("joint", ""), float(mimic_el.get("multiplier", "1")))
             specs.append(
                 _JointSpec(
                     name=j.get("name", ""),
@@ -108,16 +111,19 @@ class HandKinematics:
                     rotation=_rpy_matrix(*rpy),
                     translation=xyz,
                     axis=axis,
+                    mimic=mimic,
                 )
             )
         # URDF order is parent before child for this model; keep it (topological).
         self._specs = specs
-        revolute = [s.name for s in specs if s.axis is not None]
+        revolute = [s.name for s in specs if s.axis is not None and s.mimic is None]
         if tuple(revolute) != spec.joint_names:
             raise ValueError(f"{urdf}: revolute joints {revolute} do not match {spec.joint_names}")
         self.hand = spec
         self._root = spec.root
         self._angle_index = {name: i for i, name in enumerate(spec.joint_names)}
+        # A coupled joint's angle: its multiplier times its master's (in the joint vector).
+        self._mimic = {s.name: (self._angle_index[s.mimic[0]], s.mimic[1]) for s in specs if s.mimic is not None}
         self.link_names: tuple[str, ...] = spec.segment_links + spec.tip_links
         self._landmark_links = [link for link, _ in spec.landmarks]
         self._landmark_offsets = np.array([offset for _, offset in spec.landmarks], dtype=np.float64)
@@ -129,7 +135,12 @@ class HandKinematics:
             r = rot[s.parent] @ s.rotation
             p = pos[s.parent] + rot[s.parent] @ s.translation
             if s.axis is not None:
-                r = r @ _axis_angle_matrix(s.axis, float(angles[self._angle_index[s.name]]))
+                if s.mimic is None:
+                    angle = float(angles[self._angle_index[s.name]])
+                else:
+                    master, ratio = self._mimic[s.name]
+                    angle = float(angles[master]) * ratio
+                r = r @ _axis_angle_matrix(s.axis, angle)
             rot[s.child], pos[s.child] = r, p
         return rot, pos
 

@@ -63,7 +63,11 @@ class Link:
 @dataclass(frozen=True)
 class Joint:
     """A revolute joint about `axis` in its child's frame (or a fixed one), with its origin in the
-    parent's frame, limits in radians and the pose a motion starts from (`default`)."""
+    parent's frame, limits in radians and the pose a motion starts from (`default`).
+
+    `mimic` = (master, multiplier): a coupled joint, not in the joint vector, whose angle is
+    multiplier x its master's (a revolute, uncoupled joint of the same hand); the simulator drives
+    it from its master's target (URDF: `<mimic>`)."""
 
     name: str
     parent: str
@@ -75,8 +79,16 @@ class Joint:
     upper: float = 0.0
     default: float = 0.0
     fixed: bool = False
+    mimic: tuple[str, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.mimic is not None:
+            if self.fixed:
+                raise ConfigError(f"joint {self.name}: a fixed joint cannot follow another (mimic)")
+            master, ratio = self.mimic if isinstance(self.mimic, tuple) and len(self.mimic) == 2 else (None, None)
+            if not isinstance(master, str) or isinstance(ratio, bool) or not isinstance(ratio, (int, float)) \
+                    or not math.isfinite(ratio) or ratio == 0:
+                raise ConfigError(f"joint {self.name}: mimic {self.mimic!r}, expected (master joint, multiplier != 0)")
         if not self.fixed:
             if not (self.lower < self.upper):
                 raise ConfigError(f"joint {self.name}: limits [{self.lower}, {self.upper}], expected lower < upper")
@@ -103,6 +115,9 @@ class HandSpec:
     description: str = ""
     # Pairs of links that cannot touch in any pose; the simulation skips them.
     never_touching: tuple[tuple[str, str], ...] = ()
+    # Fingers the hand does not have (not the thumb): their four landmarks are placeholders, all at
+    # one point on the palm (`landmark_present` says which landmarks are real).
+    absent_fingers: tuple[str, ...] = ()
     links_by_name: dict[str, Link] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -129,11 +144,48 @@ class HandSpec:
         names = [j.name for j in self.joints]
         if len(set(names)) != len(names):
             raise ConfigError(f"hand {self.name}: joint names repeat")
+        by_joint = {j.name: j for j in self.joints}
+        for j in self.joints:
+            if j.mimic is None:
+                continue
+            master = by_joint.get(j.mimic[0])
+            if master is None or master.fixed or master.mimic is not None or names.index(master.name) > names.index(j.name):
+                raise ConfigError(f"hand {self.name}: joint {j.name} follows {j.mimic[0]!r}, expected an earlier "
+                                  "revolute joint that follows none")
+            ends = sorted((j.mimic[1] * master.lower, j.mimic[1] * master.upper))
+            if ends[0] < j.lower - 1e-12 or ends[1] > j.upper + 1e-12:
+                raise ConfigError(f"hand {self.name}: joint {j.name} follows {master.name} to [{ends[0]:.4g}, "
+                                  f"{ends[1]:.4g}], outside its limits [{j.lower:.4g}, {j.upper:.4g}]")
+        for finger in self.absent_fingers:
+            if finger not in FINGERS[1:] or self.absent_fingers.count(finger) > 1:
+                raise ConfigError(f"hand {self.name}: absent finger {finger!r}, expected one of {', '.join(FINGERS[1:])}")
+            marks = self.landmarks[LANDMARK_NAMES.index(f"{finger}_mcp"):LANDMARK_NAMES.index(f"{finger}_tip") + 1]
+            if len(set(marks)) != 1:
+                raise ConfigError(f"hand {self.name}: the absent {finger}'s four landmarks must be one placeholder point")
 
     # ---- the joint vector -------------------------------------------------------------------
     @property
     def actuated(self) -> tuple[Joint, ...]:
-        return tuple(j for j in self.joints if not j.fixed)
+        """The joints of the joint vector: revolute and coupled to none."""
+        return tuple(j for j in self.joints if not j.fixed and j.mimic is None)
+
+    @property
+    def coupled(self) -> tuple[tuple[Joint, int, float], ...]:
+        """Each coupled joint with its master's index in the joint vector and its multiplier."""
+        index = {name: i for i, name in enumerate(self.joint_names)}
+        return tuple((j, index[j.mimic[0]], float(j.mimic[1])) for j in self.joints if j.mimic is not None)
+
+    def full_angles(self, angles: tuple[float, ...] | list[float]) -> dict[str, float]:
+        """Every revolute joint's angle (coupled ones from their masters) by name."""
+        out = dict(zip(self.joint_names, (float(a) for a in angles), strict=True))
+        for j, master, ratio in self.coupled:
+            out[j.name] = ratio * float(angles[master])
+        return out
+
+    @property
+    def landmark_present(self) -> tuple[bool, ...]:
+        """Per MediaPipe landmark: False for the placeholders of an absent finger."""
+        return tuple(not any(n.startswith(f + "_") for f in self.absent_fingers) for n in LANDMARK_NAMES)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -275,9 +327,10 @@ def _joint_urdf(j: Joint) -> str:
     )
     if j.fixed:
         return head + "  </joint>\n"
+    mimic = "" if j.mimic is None else f'    <mimic joint="{j.mimic[0]}" multiplier="{j.mimic[1]:.9g}" offset="0"/>\n'
     return (
         head + f'    <axis xyz="{_fmt(j.axis)}"/>\n'
         f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" effort="100" velocity="20"/>\n'
         f'    <dynamics damping="0" friction="0"/>\n'
-        f"  </joint>\n"
+        f"{mimic}  </joint>\n"
     )

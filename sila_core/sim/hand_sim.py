@@ -103,23 +103,29 @@ class HandSim:
             by_name[info[1].decode()] = i
             link_by_name[info[12].decode()] = i
         self.joint_indices = [by_name[name] for name in spec.joint_names]
+        # Coupled joints (HandSpec.coupled): each driven to its multiplier x its master's target.
+        self._followers = tuple((by_name[j.name], master, ratio) for j, master, ratio in spec.coupled)
+        follower_joints = [f[0] for f in self._followers]
         self.link_index: dict[str, int] = {spec.root: -1, **link_by_name}  # PyBullet's link index by name
         if self.config.self_collision:
+            index = self.link_index  # the root (-1) may be one of a pair: the palm, where it is the base
             for a, b in spec.never_touching:  # about 6% of a step: half the pairs, never in contact
-                p.setCollisionFilterPair(self.body, self.body, link_by_name[a], link_by_name[b], 0, physicsClientId=c)
+                p.setCollisionFilterPair(self.body, self.body, index[a], index[b], 0, physicsClientId=c)
         self.link_indices = [link_by_name[n] for n in self.link_names]
         # Disable PyBullet's default velocity motors so only our controller acts.
+        m = n + len(follower_joints)
+        self._driven = self.joint_indices + follower_joints
         p.setJointMotorControlArray(
-            self.body, self.joint_indices, p.VELOCITY_CONTROL, forces=[0.0] * n, physicsClientId=c
+            self.body, self._driven, p.VELOCITY_CONTROL, forces=[0.0] * m, physicsClientId=c
         )
-        self._kp = [self.config.kp] * n
-        self._kd = [self.config.kd] * n
-        self._forces = [self.config.max_force] * n
-        self._zeros = [0.0] * n
+        self._kp = [self.config.kp] * m
+        self._kd = [self.config.kd] * m
+        self._forces = [self.config.max_force] * m
+        self._zeros = [0.0] * m
         self._substeps, self._control_dt = self.config.substeps, self.config.control_dt  # read every step
         # The same calls made from compiled code (sila_core.sim.pybullet_capi); None: pybullet's Python calls.
         self._c = CControl.bind(c, self.body, self.joint_indices, self.config.kp, self.config.kd,
-                                self.config.max_force, self.config.substeps)
+                                self.config.max_force, self.config.substeps, self._followers)
         self.time = 0.0
 
     @property
@@ -160,6 +166,9 @@ class HandSim:
         vel = np.zeros(self.num_joints) if velocities is None else velocities
         for k, j in enumerate(self.joint_indices):
             p.resetJointState(self.body, j, float(angles[k]), float(vel[k]), physicsClientId=self._client)
+        for j, master, ratio in self._followers:
+            p.resetJointState(self.body, j, float(angles[master]) * ratio, float(vel[master]) * ratio,
+                              physicsClientId=self._client)
         self.time = time
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -225,9 +234,13 @@ class HandSim:
             targets = targets.tolist()
         c = self._client
         tvel = self._zeros if target_velocities is None else list(map(float, target_velocities))
+        if self._followers:
+            targets = list(targets) + [targets[master] * ratio for _, master, ratio in self._followers]
+            if target_velocities is not None:
+                tvel = tvel + [tvel[master] * ratio for _, master, ratio in self._followers]
         p.setJointMotorControlArray(
             self.body,
-            self.joint_indices,
+            self._driven,
             p.POSITION_CONTROL,
             targetPositions=targets,
             targetVelocities=tvel,

@@ -97,9 +97,12 @@ _joint_state = _c_function(_I32, _I64, _I64, _I32, _I64)  # (client, status, joi
 
 
 # The kernels' packed arguments (each argument of a compiled call costs a fraction of a us):
-#   ints (int64): the client handle, the body, the control mode, substeps;
-#   indices (int32, (3, n)): each joint's q index, u index and joint index;
-#   gains (float64, (3, n)): each joint's kp, kd and maximum force.
+#   ints (int64): the client handle, the body, the control mode, substeps, the number n of joints
+#     read (the joint vector);
+#   indices (int32, (4, m)): each driven joint's q index, u index, joint index and the entry of the
+#     targets it takes (itself for the n joints of the joint vector, its master for a coupled one);
+#   gains (float64, (4, m)): each driven joint's kp, kd, maximum force and the multiplier of that
+#     target (1: exact, so a hand without coupled joints gets its targets as they are).
 @njit(cache=True)
 def control_kernel(fn, ints, indices, gains, targets, target_velocities):  # noqa: ANN001, ANN201
     """pybullet's setJointMotorControlArray (POSITION_CONTROL) then `substeps` stepSimulation.
@@ -107,9 +110,10 @@ def control_kernel(fn, ints, indices, gains, targets, target_velocities):  # noq
     client = ints[0]
     command = _control_init(fn[2], client, ints[1], ints[2])
     for i in range(indices.shape[1]):
-        _set_dof(fn[3], command, indices[0, i], targets[i])
+        source, ratio = indices[3, i], gains[3, i]
+        _set_dof(fn[3], command, indices[0, i], targets[source] * ratio)
         _set_dof(fn[4], command, indices[1, i], gains[0, i])
-        _set_dof(fn[5], command, indices[1, i], target_velocities[i])
+        _set_dof(fn[5], command, indices[1, i], target_velocities[source] * ratio)
         _set_dof(fn[6], command, indices[1, i], gains[1, i])
         _set_dof(fn[7], command, indices[1, i], gains[2, i])
     status = _int_of(fn[1], _submit(fn[0], client, command))
@@ -131,7 +135,7 @@ def read_kernel(fn, ints, indices, sensor, out, offset):  # noqa: ANN001, ANN201
     status = _int_of(fn[1], status_handle)
     if status != _ACTUAL_STATE_UPDATE_COMPLETED:
         return status
-    n = indices.shape[1]
+    n = ints[4]
     address = sensor.ctypes.data
     for i in range(n):
         if _joint_state(fn[10], client, status_handle, indices[2, i], address) == 0:
@@ -216,19 +220,26 @@ class CControl:
     """The compiled control step of one body in one connected PyBullet client."""
 
     def __init__(self, lib: _Library, handle: int, body: int, joints: list[int], q_index: list[int],
-                 u_index: list[int], kp: float, kd: float, max_force: float, substeps: int) -> None:
-        n = len(joints)
+                 u_index: list[int], kp: float, kd: float, max_force: float, substeps: int,
+                 followers: tuple[tuple[int, int, float], ...] = (), f_q_index: list[int] | None = None,
+                 f_u_index: list[int] | None = None) -> None:
+        n, m = len(joints), len(joints) + len(followers)
         self.fn = lib.functions
-        self.ints = np.array([handle, body, p.POSITION_CONTROL, substeps], dtype=np.int64)
-        self.indices = np.array([q_index, u_index, joints], dtype=np.int32)
-        self.gains = np.array([[float(kp)] * n, [float(kd)] * n, [float(max_force)] * n])
+        self.ints = np.array([handle, body, p.POSITION_CONTROL, substeps, n], dtype=np.int64)
+        self.indices = np.array([q_index + list(f_q_index or []), u_index + list(f_u_index or []),
+                                 joints + [f[0] for f in followers], list(range(n)) + [f[1] for f in followers]],
+                                dtype=np.int32)
+        self.gains = np.array([[float(kp)] * m, [float(kd)] * m, [float(max_force)] * m,
+                               [1.0] * n + [float(f[2]) for f in followers]])
         self.zeros = np.zeros(n)  # the target velocities when none are given
         self.sensor = np.zeros(_SENSOR_DOUBLES)
 
     @classmethod
     def bind(cls, client: int, body: int, joints: list[int], kp: float, kd: float, max_force: float,
-             substeps: int) -> CControl | None:
-        """The C path for `body`'s `joints` in pybullet client `client`, or None where unavailable."""
+             substeps: int, followers: tuple[tuple[int, int, float], ...] = ()) -> CControl | None:
+        """The C path for `body`'s `joints` in pybullet client `client`, or None where unavailable.
+        `followers`: coupled joints (joint index, master's entry in `joints`, multiplier), driven to
+        the multiplier times their master's target."""
         lib = _library()
         if isinstance(lib, str) or not 0 <= client < lib.table_size:
             return None
@@ -238,7 +249,9 @@ class CControl:
         if not handle or count == 0 or _num_joints(lib.functions, handle, body) != count:
             return None
         infos = [p.getJointInfo(body, j, physicsClientId=client) for j in joints]
-        bound = cls(lib, handle, body, joints, [i[3] for i in infos], [i[4] for i in infos], kp, kd, max_force, substeps)
+        f_infos = [p.getJointInfo(body, f[0], physicsClientId=client) for f in followers]
+        bound = cls(lib, handle, body, joints, [i[3] for i in infos], [i[4] for i in infos], kp, kd, max_force, substeps,
+                    followers, [i[3] for i in f_infos], [i[4] for i in f_infos])
         # A read changes nothing in the simulation; it checks this build's status codes.
         if read_kernel(bound.fn, bound.ints, bound.indices, bound.sensor, np.zeros(2 * len(joints)), 0) != 0:
             return None

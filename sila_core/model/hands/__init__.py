@@ -14,7 +14,7 @@ from sila_core.errors import ConfigError
 from sila_core.model.spec import HandSpec
 
 HANDS_DIR = Path(__file__).resolve().parent
-HAND_MODELS: tuple[str, ...] = ("paper15", "human23")
+HAND_MODELS: tuple[str, ...] = ("paper15", "human23", "shadow", "leap")
 DEFAULT_HAND_MODEL = "paper15"
 
 
@@ -31,6 +31,14 @@ def hand_model(name: str = DEFAULT_HAND_MODEL) -> HandSpec:
         from sila_core.model.hand import paper15_spec
 
         return paper15_spec()
+    if name == "shadow":
+        from sila_core.model.hands.shadow.spec import shadow_spec
+
+        return shadow_spec()
+    if name == "leap":
+        from sila_core.model.hands.leap.spec import leap_spec
+
+        return leap_spec()
     from sila_core.model.hands.human23.spec import human23_spec
 
     return human23_spec()
