@@ -234,3 +234,25 @@ def test_coupling_and_absent_finger_validation_name_the_fault() -> None:
                  absent_fingers=("pinky",))
     leap = hand_model("leap")
     assert leap.landmark_present == tuple(not n.startswith("pinky") for n in LANDMARK_NAMES)
+
+
+def test_the_c_and_python_control_paths_drive_coupled_joints_alike() -> None:
+    spec = hand_model("shadow")
+    a, b = HandSim(SimConfig(hand_model="shadow")), HandSim(SimConfig(hand_model="shadow"))
+    try:
+        if not a.uses_c_calls:
+            pytest.skip("PyBullet's C API is not reachable here (sila_core.sim.pybullet_capi.unavailable_reason)")
+        b.use_python_calls()
+        rng = np.random.default_rng(4)
+        for sim in (a, b):
+            sim.reset(np.array(spec.default))
+        for k in range(120):
+            if k % 40 == 0:
+                target = rng.uniform(spec.lower, spec.upper)
+            a.step(target)
+            b.step(target)
+            np.testing.assert_array_equal(a.state().link_positions, b.state().link_positions)
+        assert np.abs(a.joint_state()[0] - np.array(spec.default)).max() > 0.1, "the targets should have moved it"
+    finally:
+        a.close()
+        b.close()
