@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sila_core.errors import ConfigError
 from sila_core.model.hand import NUM_JOINTS
 from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, lookup  # noqa: F401 (this module's names as before)
 from sila_core.motion.letters import DESCRIPTIONS, HANDSHAPES
@@ -128,6 +129,10 @@ def handshape(char: str) -> Handshape:
     return lookup(ALPHABET, char)
 
 
+# The hand models with a manual alphabet (the robot hands sign none yet).
+ALPHABET_HANDS = ("paper15", "human23")
+
+
 def alphabet(hand_model: str = "paper15") -> dict:
     """The manual alphabet of a hand model: this module's `ALPHABET` on `paper15`, the table of
     `sila_core.motion.alphabet_human23` on `human23`."""
@@ -135,6 +140,8 @@ def alphabet(hand_model: str = "paper15") -> dict:
 
     if check_hand_model(hand_model) == "paper15":
         return ALPHABET
+    if hand_model != "human23":
+        raise ConfigError(f"hand_model {hand_model}: has no manual alphabet yet, expected one of {', '.join(ALPHABET_HANDS)}")
     from sila_core.motion.alphabet_human23 import ALPHABET as HUMAN23
 
     return HUMAN23

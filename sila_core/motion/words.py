@@ -21,6 +21,7 @@ from sila_core.model.hand import NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 from sila_core.motion.alphabet import alphabet
 from sila_core.motion.reference import ReferenceMotion
+from sila_core.motion.transitions import Move, TransitionConfig, min_jerk, plan_move  # noqa: F401 (min_jerk: this module's name as before)
 
 # Letters per second: 0.2 s a letter, the fast rate of a fingerspelling legibility study (README),
 # and about its slow, teaching rate (0.67 s a letter).
@@ -32,12 +33,6 @@ OPEN = np.zeros(NUM_JOINTS)  # paper15's open hand; a hand's own is its spec's d
 MAX_TEXT = 500
 
 
-def min_jerk(u: np.ndarray) -> np.ndarray:
-    """The minimum-jerk profile 10u^3 - 15u^4 + 6u^5: zero velocity and acceleration at both ends."""
-    u = np.clip(u, 0.0, 1.0)
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
-
-
 @dataclass(frozen=True)
 class SpellingConfig:
     rate: float = FLUENT_RATE  # letters per second
@@ -45,6 +40,7 @@ class SpellingConfig:
     release: float = 0.5  # how far toward the open hand a repeated letter releases (0..1)
     edge_s: float = 0.25  # the open hand held before the first and after the last letter
     frame_duration: float = 1.0 / 240.0  # the control rate: transitions at 8 letters/s are 30 ms
+    transitions: TransitionConfig = TransitionConfig()  # how moves between shapes keep the hand clear
 
     def __post_init__(self) -> None:
         checks = (("rate", 0.1, 20.0), ("hold_fraction", 0.0, 0.9), ("release", 0.0, 1.0), ("edge_s", 0.0, 10.0),
@@ -78,9 +74,10 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     slot = 1.0 / config.rate
     hold = config.hold_fraction * slot
     move = slot - hold
-    # Keyframes: (time, pose, profile of the segment that ends here).
-    keys: list[tuple[float, np.ndarray]] = [(0.0, open_hand), (config.edge_s, open_hand)]
+    # Keyframes: (time, pose, whether the segment that ends here is a move the planner chooses).
+    keys: list[tuple[float, np.ndarray, bool]] = [(0.0, open_hand, False), (config.edge_s, open_hand, False)]
     holds: list[LetterHold] = []
+    labels: list[str] = []
     t = config.edge_s
     previous: str | None = None
     for c in chars.strip():
@@ -88,38 +85,67 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         pose = open_hand if shape is None else np.asarray(shape.angles, dtype=np.float64)
         if c != " " and c == previous:
             release = keys[-1][1] + config.release * (open_hand - keys[-1][1])
-            keys.append((t + move / 2, release))
-        keys.append((t + move, pose))
+            keys.append((t + move / 2, release, True))
+            labels.append(f"{c}>release")
+        keys.append((t + move, pose, True))
+        labels.append(f"{previous or 'open'}>{c}".replace(" ", "open"))
         movement = getattr(shape, "movement", None)
         if movement is None:
-            keys.append((t + slot, pose))
+            keys.append((t + slot, pose, False))
         else:  # the forearm and wrist through the waypoints, in equal parts of the hold
             for k, wrist in enumerate(movement.waypoints, 1):
                 waypoint = pose.copy()
                 waypoint[:3] = wrist
-                keys.append((t + move + hold * k / len(movement.waypoints), waypoint))
+                keys.append((t + move + hold * k / len(movement.waypoints), waypoint, False))
         if c != " ":
             holds.append(LetterHold(c, t + move, t + slot))
         previous = c
         t += slot
-    keys.append((t + move, open_hand))
-    keys.append((t + move + config.edge_s, open_hand))
-    times = np.array([k[0] for k in keys])
-    poses = np.array([k[1] for k in keys])
-    n = int(math.floor(times[-1] / config.frame_duration)) + 1
+    keys.append((t + move, open_hand, True))
+    labels.append(f"{previous}>open")
+    keys.append((t + move + config.edge_s, open_hand, False))
+    n = int(math.floor(keys[-1][0] / config.frame_duration)) + 1
     grid = np.arange(n) * config.frame_duration
+    times = np.array([k[0] for k in keys])
     seg = np.clip(np.searchsorted(times, grid, side="right") - 1, 0, len(times) - 2)
     span = times[seg + 1] - times[seg]
     u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
-    w = min_jerk(u)[:, None]
-    # Convex combinations of in-range poses; the clip only removes float rounding at the limits.
-    angles = np.clip(poses[seg] + w * (poses[seg + 1] - poses[seg]), np.array(spec.lower), np.array(spec.upper))
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    frames = np.empty((n, len(open_hand)))
+    moves: list[tuple[str, Move]] = []
+    label = iter(labels)
+    for k, ((_, pose_a, _), (_, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
+        rows = seg == k
+        if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
+            move = plan_move(hand, pose_a, pose_b, config.transitions)
+            moves.append((next(label), move))
+        else:
+            if planned:
+                next(label)
+            move = Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True)
+        frames[rows] = move.poses(u[rows], lower, upper)
+    stuck = [(name, m) for name, m in moves if not m.cleared]
+    if stuck:
+        name, worst = max(stuck, key=lambda nm: (nm[1].overlap, -nm[1].clearance))
+        raise ConfigError(
+            f"text {shown(text)}: found no move from {name.replace('>', ' to ')} that keeps the hand clear of itself "
+            f"(overlap {1e3 * worst.overlap:.2f} mm, clearance {1e3 * worst.clearance:.2f} mm; expected no overlap and "
+            f"{1e3 * config.transitions.margin:g} mm between links not in contact)"
+        )
+    # Convex combinations of in-range poses (detours are clipped to the limits); the clip only
+    # removes float rounding at the limits.
+    angles = np.clip(frames, lower, upper)
     metadata = {
         "text": text,
         "rate": f"{config.rate:g}",
         "hold_fraction": f"{config.hold_fraction:g}",
         "letters": json.dumps([[h.char, round(h.start, 6), round(h.end, 6)] for h in holds]),
     }
+    if moves:
+        # What the composer planned: each move, whether it detours, its deepest overlap and its clearance.
+        metadata["moves"] = json.dumps([[name, "straight" if m.straight else "detour", round(1e3 * m.overlap, 4),
+                                         round(1e3 * min(m.clearance, 1.0), 4)] for name, m in moves])
+        metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m in moves):.4f}"
     where = "" if hand == DEFAULT_HAND_MODEL else f" on {hand}"
     return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
                            f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,

@@ -103,7 +103,7 @@ class ContactModel:
 
     def distances(self, angles: np.ndarray, pairs: tuple[tuple[str, str], ...]) -> np.ndarray:
         """Signed surface distance (m) of each pair in that pose: negative where they overlap."""
-        self._sim.reset(angles)
+        self._sim.set_pose(angles)
         out = np.full(len(pairs), _FAR)
         for k, (a, b) in enumerate(pairs):
             points = p.getClosestPoints(

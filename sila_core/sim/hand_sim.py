@@ -171,6 +171,12 @@ class HandSim:
                               physicsClientId=self._client)
         self.time = time
 
+    def set_pose(self, angles: np.ndarray) -> None:
+        """Put the hand in a pose at rest, in one call (for distance queries; `reset` for a run)."""
+        values = [[float(a)] for a in angles]
+        values += [[float(angles[master]) * ratio] for _, master, ratio in self._followers]
+        p.resetJointStatesMultiDof(self.body, self._driven, values, physicsClientId=self._client)
+
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         if self._c is not None:
             n = self.num_joints

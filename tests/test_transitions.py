@@ -1,0 +1,128 @@
+"""The composer's moves between shapes keep the hand clear of itself (sila_core.motion.transitions)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sila_core.errors import ConfigError
+from sila_core.model.hands import hand_model
+from sila_core.motion.alphabet import ALPHABET_HANDS, alphabet
+from sila_core.motion.transitions import Move, TransitionConfig, _shape_names, _table, bumps, min_jerk, plan_move
+from sila_core.motion.words import SpellingConfig, compose
+from sila_core.sim.contact import ContactModel
+
+
+def _poses(hand: str) -> dict[str, np.ndarray]:
+    return {name: np.frombuffer(key) for key, name in _shape_names(hand).items()}
+
+
+@pytest.mark.parametrize("hand", ALPHABET_HANDS)
+def test_every_move_between_two_shapes_clears_the_hand_by_the_margin(hand: str) -> None:
+    # Checked here independently of the planner's own verdict: every sample along every move,
+    # through the contact model, against the rule the module states.
+    config = TransitionConfig()
+    spec = hand_model(hand)
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    poses = _poses(hand)
+    names = list(poses)
+    u = np.linspace(0.0, 1.0, 2 * config.samples + 2)[1:-1]  # twice as dense as the planner samples
+    failures = []
+    detours = 0
+    with ContactModel(hand) as model:
+        ends = {n: model.distances(q, model.pairs) for n, q in poses.items()}
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                move = plan_move(hand, poses[a], poses[b], config)
+                detours += not move.straight
+                d = np.array([model.distances(q, model.pairs) for q in move.poses(u, lower, upper)])
+                end = np.minimum(ends[a], ends[b])
+                contact = end < config.margin
+                # 0.1 mm: between the planner's samples the path may dip a little.
+                ok_free = np.all(d[:, ~contact] >= config.margin - 1e-4)
+                ok_contact = np.all(d[:, contact] >= np.minimum(end[contact], 0.0) - 1e-4)
+                if not (ok_free and ok_contact and move.cleared):
+                    failures.append((a, b, round(1e3 * float(d.min()), 2)))
+    assert failures == [], f"{len(failures)} moves do not clear: {failures[:10]}"
+    assert detours > 0  # the straight moves alone would not clear (K to M goes 11 mm deep on paper15)
+
+
+@pytest.mark.parametrize("hand", ALPHABET_HANDS)
+def test_the_committed_table_is_the_planner_s(hand: str) -> None:
+    table = _table(hand)
+    assert table, f"sila_core/motion/moves/{hand}.json is missing: python -m sila_core.motion.transitions {hand}"
+    config = TransitionConfig()
+    assert (table["margin"], table["samples"]) == (config.margin, config.samples)
+    assert table["not_cleared"] == []
+    names = set(_shape_names(hand).values())
+    for key in table["detours"]:
+        a, b = key.split(">")
+        assert a in names and b in names
+
+
+def test_a_move_back_is_the_move_forth_reversed() -> None:
+    poses = _poses("paper15")
+    forth = plan_move("paper15", poses["K"], poses["M"])
+    back = plan_move("paper15", poses["M"], poses["K"])
+    assert not forth.straight
+    spec = hand_model("paper15")
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    u = np.linspace(0.0, 1.0, 50)
+    assert np.allclose(forth.poses(u, lower, upper), back.poses(1.0 - u, lower, upper), atol=1e-9)
+
+
+def test_detours_start_and_end_at_rest() -> None:
+    u = np.array([0.0, 1e-4, 1.0 - 1e-4, 1.0])
+    b = bumps(u)
+    assert np.all(b[[0, 3]] == 0.0) and np.all(np.abs(b[[1, 2]]) < 1e-9)
+    assert min_jerk(np.array([0.5]))[0] == pytest.approx(0.5)
+
+
+def test_straight_moves_are_the_composer_s_straight_moves_bit_for_bit() -> None:
+    # "LY": every move of this word clears straight, so planning changes nothing.
+    planned = compose("LY", SpellingConfig(rate=4.0))
+    unplanned = compose("LY", SpellingConfig(rate=4.0, transitions=TransitionConfig(check=False)))
+    moves = json.loads(planned.metadata["moves"])
+    assert all(kind == "straight" for _, kind, _, _ in moves), moves
+    assert np.array_equal(planned.angles, unplanned.angles)
+
+
+def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
+    motion = compose("KM", SpellingConfig(rate=8.0))
+    moves = json.loads(motion.metadata["moves"])
+    assert [m[0] for m in moves] == ["open>K", "K>M", "M>open"]
+    by = {name: (kind, overlap, clearance) for name, kind, overlap, clearance in moves}
+    assert by["K>M"][0] == "detour"
+    assert float(motion.metadata["deepest_overlap_mm"]) <= 0.5  # the shapes' own contact tolerance
+    with ContactModel("paper15") as model:
+        deepest = max(model.deepest(q) for q in motion.angles[::2])
+    assert 1e3 * deepest <= float(motion.metadata["deepest_overlap_mm"]) + 0.1
+
+
+def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Every move between the alphabet's shapes clears (above), so the refusal is driven by a planner
+    # that reports one it could not clear.
+    import sila_core.motion.words as words
+
+    def stuck(hand, a, b, config):  # noqa: ANN001, ANN202
+        return Move(a, b, np.zeros((2, len(a))), 3.2e-3, -3.2e-3, False)
+
+    monkeypatch.setattr(words, "plan_move", stuck)
+    with pytest.raises(ConfigError, match=r"found no move from open to A that keeps the hand clear of itself "
+                                          r"\(overlap 3.20 mm") as err:
+        compose("A", SpellingConfig(rate=4.0))
+    assert "\n" not in str(err.value)
+
+
+def test_transition_config_is_validated() -> None:
+    for bad in ({"margin": -1.0}, {"margin": float("nan")}, {"samples": 2}, {"check": "yes"}):
+        with pytest.raises(ConfigError, match="transitions"):
+            replace(TransitionConfig(), **bad)
+
+
+def test_twin_shapes_and_alphabet_refusal() -> None:
+    with pytest.raises(ConfigError, match="has no manual alphabet"):
+        alphabet("shadow")
