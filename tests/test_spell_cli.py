@@ -26,10 +26,11 @@ def test_spell_records_the_letters_signed_and_read(capsys, tmp_path: Path) -> No
 
     rrd = tmp_path / "rec" / "word.rrd"
     rrd.parent.mkdir()
-    assert main(["spell", "AB", "--record", str(rrd)]) == 0
-    assert "read 'AB'" in capsys.readouterr().out
+    assert main(["spell", "BAD", "--record", str(rrd)]) == 0
+    assert "read 'BAD'" in capsys.readouterr().out
     entities = recording_entities(rrd)
-    assert {"/spelling/signed", "/spelling/read"} <= entities
+    # The composer's moves (B to A detours around the thumb) and the contact depth per step.
+    assert {"/spelling/signed", "/spelling/read", "/spelling/moves", "/contact/penetration"} <= entities
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -86,7 +86,7 @@ def test_straight_moves_are_the_composer_s_straight_moves_bit_for_bit() -> None:
     planned = compose("LY", SpellingConfig(rate=4.0))
     unplanned = compose("LY", SpellingConfig(rate=4.0, transitions=TransitionConfig(check=False)))
     moves = json.loads(planned.metadata["moves"])
-    assert all(kind == "straight" for _, kind, _, _ in moves), moves
+    assert all(kind == "straight" for _, _, _, kind, _, _ in moves), moves
     assert np.array_equal(planned.angles, unplanned.angles)
 
 
@@ -94,7 +94,9 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     motion = compose("KM", SpellingConfig(rate=8.0))
     moves = json.loads(motion.metadata["moves"])
     assert [m[0] for m in moves] == ["open>K", "K>M", "M>open"]
-    by = {name: (kind, overlap, clearance) for name, kind, overlap, clearance in moves}
+    by = {name: (kind, overlap, clearance) for name, _, _, kind, overlap, clearance in moves}
+    holds = json.loads(motion.metadata["letters"])
+    assert moves[1][1:3] == [pytest.approx(holds[0][2]), pytest.approx(holds[1][1])]  # K's hold end to M's start
     assert by["K>M"][0] == "detour"
     assert float(motion.metadata["deepest_overlap_mm"]) <= 0.5  # the shapes' own contact tolerance
     with ContactModel("paper15") as model:

@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         motion.save(args.out)
     _print(result, args.text, label, args.json)
     if record is not None:
-        _record(result, record, args.text, label)
+        _record(result, record, args.text, label, motion.metadata.get("moves"))
     return 0
 
 
@@ -108,7 +108,7 @@ def _print(result: SpellingResult, text: str, label: str, as_json: bool) -> None
               f"{human}{'' if r.human_right_text else ' (reader: MISREAD)'}")
 
 
-def _record(result: SpellingResult, path: Path, text: str, label: str) -> None:
+def _record(result: SpellingResult, path: Path, text: str, label: str, moves_json: str | None) -> None:
     from orchestrator.recordings import SPELLING_ENTITY, evaluation_metadata, write_evaluation_recording
 
     def step(t: float) -> int:  # the control step that ends nearest time t (step k ends at trace.time[k - 1])
@@ -119,5 +119,8 @@ def _record(result: SpellingResult, path: Path, text: str, label: str) -> None:
              + ("" if r.correct else f", expected {r.expected}")) for r in result.letters]
     meta = evaluation_metadata(result.evaluation, seed=0, algorithm=label, text=text,
                                score_per_2000=result.score_per_2000, read=result.read_text)
-    events = {f"{SPELLING_ENTITY}/signed": signed, f"{SPELLING_ENTITY}/read": read}
+    # The composer's moves between shapes (straight or a detour around the hand) where each begins.
+    moves = [(step(start), f"{name}: {kind}, overlap {overlap:.2f} mm, clearance {clearance:.2f} mm")
+             for name, start, _, kind, overlap, clearance in json.loads(moves_json or "[]")]
+    events = {f"{SPELLING_ENTITY}/signed": signed, f"{SPELLING_ENTITY}/read": read, f"{SPELLING_ENTITY}/moves": moves}
     print(f"recording: {write_evaluation_recording(result.evaluation, path, meta, events)}", file=sys.stderr)

@@ -112,19 +112,19 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
     lower, upper = np.array(spec.lower), np.array(spec.upper)
     frames = np.empty((n, len(open_hand)))
-    moves: list[tuple[str, Move]] = []
+    moves: list[tuple[str, Move, float, float]] = []
     label = iter(labels)
-    for k, ((_, pose_a, _), (_, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
+    for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
         rows = seg == k
         if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
             move = plan_move(hand, pose_a, pose_b, config.transitions)
-            moves.append((next(label), move))
+            moves.append((next(label), move, t_a, t_b))
         else:
             if planned:
                 next(label)
             move = Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True)
         frames[rows] = move.poses(u[rows], lower, upper)
-    stuck = [(name, m) for name, m in moves if not m.cleared]
+    stuck = [(name, m) for name, m, _, _ in moves if not m.cleared]
     if stuck:
         name, worst = max(stuck, key=lambda nm: (nm[1].overlap, -nm[1].clearance))
         raise ConfigError(
@@ -142,10 +142,12 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         "letters": json.dumps([[h.char, round(h.start, 6), round(h.end, 6)] for h in holds]),
     }
     if moves:
-        # What the composer planned: each move, whether it detours, its deepest overlap and its clearance.
-        metadata["moves"] = json.dumps([[name, "straight" if m.straight else "detour", round(1e3 * m.overlap, 4),
-                                         round(1e3 * min(m.clearance, 1.0), 4)] for name, m in moves])
-        metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m in moves):.4f}"
+        # What the composer planned: each move, its start and end (s), whether it detours, its
+        # deepest overlap and its clearance (mm).
+        metadata["moves"] = json.dumps([[name, round(t_a, 6), round(t_b, 6), "straight" if m.straight else "detour",
+                                         round(1e3 * m.overlap, 4), round(1e3 * min(m.clearance, 1.0), 4)]
+                                        for name, m, t_a, t_b in moves])
+        metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m, _, _ in moves):.4f}"
     where = "" if hand == DEFAULT_HAND_MODEL else f" on {hand}"
     return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
                            f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,
