@@ -27,9 +27,12 @@ demo: $(STAMP)
 	$(BIN)/sila-orchestrate sweep $(DEMO_SPEC)
 	$(BIN)/sila-orchestrate report artifacts/$(basename $(notdir $(DEMO_SPEC)))
 
+# Two pytest-xdist workers: much of the suite waits on Ray starts and subprocesses, so two
+# overlap well on 2 cores. Tests on the session's local Ray share one worker (tests/conftest.py).
+# A single file runs serially as before: python -m pytest tests/test_x.py
 test: $(STAMP)
 	$(BIN)/ruff check sila_core orchestrator tests benchmarks
-	$(BIN)/python -m pytest -q -rs
+	$(BIN)/python -m pytest -q -rs -n 2 --dist loadgroup
 
 lint: $(STAMP)
 	$(BIN)/ruff check sila_core orchestrator tests benchmarks

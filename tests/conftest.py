@@ -27,6 +27,15 @@ def authors_motion_dir(shared_data: Path) -> Path:
     return d
 
 
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (`make test` runs two workers, `--dist loadgroup`), every test that uses
+    the session's local Ray runs on one worker: one Ray start, not one per worker, and never two
+    local Ray instances of 2 CPUs each on a 2-core machine. Without xdist the mark does nothing."""
+    for item in items:
+        if "ray_local" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("ray_local"))
+
+
 @pytest.fixture(scope="session")
 def ray_local():
     """Start local Ray once (2 CPUs); run_sweep reuses it and leaves it running.
