@@ -124,5 +124,6 @@ def test_transition_config_is_validated() -> None:
 
 
 def test_twin_shapes_and_alphabet_refusal() -> None:
-    with pytest.raises(ConfigError, match="has no manual alphabet"):
-        alphabet("shadow")
+    # Every hand model has an alphabet now (the robots' retargeted, sila_core.motion.alphabet_robots).
+    with pytest.raises(ConfigError, match="hand_model: 'allegro', expected one of"):
+        alphabet("allegro")

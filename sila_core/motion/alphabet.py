@@ -129,19 +129,25 @@ def handshape(char: str) -> Handshape:
     return lookup(ALPHABET, char)
 
 
-# The hand models with a manual alphabet (the robot hands sign none yet).
-ALPHABET_HANDS = ("paper15", "human23")
+# The hand models with a manual alphabet: the robot hands' are human23's retargeted
+# (`sila_core.motion.alphabet_robots`, committed files).
+ALPHABET_HANDS = ("paper15", "human23", "shadow", "leap")
 
 
 def alphabet(hand_model: str = "paper15") -> dict:
     """The manual alphabet of a hand model: this module's `ALPHABET` on `paper15`, the table of
-    `sila_core.motion.alphabet_human23` on `human23`."""
+    `sila_core.motion.alphabet_human23` on `human23`, the committed retargeted tables of
+    `sila_core.motion.alphabet_robots` on `shadow` and `leap`."""
     from sila_core.model.hands import check_hand_model
 
     if check_hand_model(hand_model) == "paper15":
         return ALPHABET
-    if hand_model != "human23":
+    if hand_model not in ALPHABET_HANDS:
         raise ConfigError(f"hand_model {hand_model}: has no manual alphabet yet, expected one of {', '.join(ALPHABET_HANDS)}")
+    if hand_model != "human23":
+        from sila_core.motion.alphabet_robots import load
+
+        return load(hand_model)
     from sila_core.motion.alphabet_human23 import ALPHABET as HUMAN23
 
     return HUMAN23
