@@ -5,6 +5,7 @@
     python benchmarks/spelling.py --policy runs/spell/model.zip     # adds a trained policy's column
     python benchmarks/spelling.py --distance angles                 # read by the calibrated angles
     python benchmarks/spelling.py --hand-model human23              # the human-range hand
+    python benchmarks/spelling.py --controllers feedback --feedback-gains 2 3 5 6   # the zero point's gain
 
 For each word (sila_core.motion.wordlist.HELD_OUT, never used for training), rate and controller
 it composes the word, runs the simulated hand over the word's whole duration, and reports the score
@@ -47,8 +48,11 @@ def score_word(word: str, rate: float, controller: str, policy: str | None, dist
         ctrl = load_policy(policy)
         env_config = ctrl.env_config
     else:
-        ctrl, env_config = make_controller(controller)
+        name, _, gain = controller.partition("@")  # "feedback@3": the feedback zero point at gain 3
+        ctrl, env_config = make_controller(name)
         env_config = replace(env_config, sim=replace(env_config.sim, hand_model=hand))
+        if gain:
+            env_config = replace(env_config, feedback_gain=float(gain))
     result = spell_score(ctrl, motion, env_config, replace(SPELLING_READOUT, distance=distance, hand_model=hand))
     return {"word": word, "rate": rate, "controller": controller, "steps": result.evaluation.steps,
             "score_per_2000": result.score_per_2000, "letters": len(result.letters),
@@ -123,6 +127,8 @@ def main() -> None:
     ap.add_argument("--rates", type=float, nargs="+", default=[2.0, 4.0, 6.0, 8.0])
     ap.add_argument("--controllers", nargs="+", default=list(CONTROLLER_NAMES), choices=CONTROLLER_NAMES)
     ap.add_argument("--policy", default=None, help="a policy zip: adds a 'policy' controller")
+    ap.add_argument("--feedback-gains", type=float, nargs="*", default=[],
+                    help="also the feedback zero point at these gains (controllers 'feedback@G'; feedback is gain 4)")
     ap.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
     ap.add_argument("--distance", choices=("fingertips", "angles"), default="fingertips",
                     help="the read-out's distance (default fingertips, as sila_core.legibility reads)")
@@ -131,7 +137,8 @@ def main() -> None:
                     help="the hand that spells (default paper15; human23 reads by fingertips only)")
     args = ap.parse_args()
     words = HELD_OUT[: args.words]
-    controllers = list(args.controllers) + (["policy"] if args.policy else [])
+    controllers = (list(args.controllers) + [f"feedback@{g:g}" for g in args.feedback_gains]
+                   + (["policy"] if args.policy else []))
     jobs = [(w, r, c, args.policy, args.distance, args.hand_model) for c in controllers for r in args.rates for w in words]
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=ctx) as pool:

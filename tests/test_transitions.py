@@ -10,17 +10,21 @@ import pytest
 
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model
-from sila_core.motion.alphabet import ALPHABET_HANDS, alphabet
+from sila_core.motion.alphabet import alphabet
 from sila_core.motion.transitions import Move, TransitionConfig, _shape_names, _table, bumps, min_jerk, plan_move
 from sila_core.motion.words import SpellingConfig, compose
 from sila_core.sim.contact import ContactModel
+
+# The hands with a committed table of moves (sila_core/motion/moves/); the robot hands have none:
+# their moves are planned when a word is composed.
+PLANNED_HANDS = ("paper15", "human23")
 
 
 def _poses(hand: str) -> dict[str, np.ndarray]:
     return {name: np.frombuffer(key) for key, name in _shape_names(hand).items()}
 
 
-@pytest.mark.parametrize("hand", ALPHABET_HANDS)
+@pytest.mark.parametrize("hand", PLANNED_HANDS)
 def test_every_move_between_two_shapes_clears_the_hand_by_the_margin(hand: str) -> None:
     # Checked here independently of the planner's own verdict: every sample along every move,
     # through the contact model, against the rule the module states.
@@ -50,7 +54,7 @@ def test_every_move_between_two_shapes_clears_the_hand_by_the_margin(hand: str) 
     assert detours > 0  # the straight moves alone would not clear (K to M goes 11 mm deep on paper15)
 
 
-@pytest.mark.parametrize("hand", ALPHABET_HANDS)
+@pytest.mark.parametrize("hand", PLANNED_HANDS)
 def test_the_committed_table_is_the_planner_s(hand: str) -> None:
     table = _table(hand)
     assert table, f"sila_core/motion/moves/{hand}.json is missing: python -m sila_core.motion.transitions {hand}"
@@ -125,7 +129,6 @@ def test_transition_config_is_validated() -> None:
             replace(TransitionConfig(), **bad)
 
 
-def test_twin_shapes_and_alphabet_refusal() -> None:
-    # Every hand model has an alphabet now (the robots' retargeted, sila_core.motion.alphabet_robots).
+def test_an_unknown_hand_has_no_alphabet() -> None:
     with pytest.raises(ConfigError, match="hand_model: 'allegro', expected one of"):
         alphabet("allegro")
