@@ -130,8 +130,8 @@ def test_hand_model_key_picks_the_hand_of_every_trial(tmp_path: Path):
     from orchestrator.provenance import spec_identity
     from orchestrator.trials import resolve_motion, sweep_motions, trial_config
 
-    with pytest.raises(ConfigError, match="hand_model: 'shadow', expected one of paper15, human23"):
-        parse_spec({**tiny_hp(), "hand_model": "shadow"})
+    with pytest.raises(ConfigError, match="hand_model: 'allegro', expected one of paper15, human23, shadow, leap"):
+        parse_spec({**tiny_hp(), "hand_model": "allegro"})
     spec = parse_spec({**tiny_hp(), "hand_model": "human23"})
     assert spec.hand_model == "human23" and sweep_motions(spec) == {}  # random:3 is made per trial
     # The shipped letters are paper15's: refused up front for another hand, before Ray starts.
