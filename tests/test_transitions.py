@@ -11,7 +11,17 @@ import pytest
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model
 from sila_core.motion.alphabet import alphabet
-from sila_core.motion.transitions import Move, TransitionConfig, _shape_names, _table, bumps, min_jerk, plan_move
+from sila_core.motion.transitions import (
+    Move,
+    Transition,
+    TransitionConfig,
+    _shape_names,
+    _table,
+    bumps,
+    min_jerk,
+    plan_move,
+    plan_transition,
+)
 from sila_core.motion.words import SpellingConfig, compose
 from sila_core.sim.contact import ContactModel
 
@@ -37,19 +47,19 @@ def test_every_move_between_two_shapes_clears_the_hand_by_the_margin(hand: str) 
     failures = []
     detours = 0
     with ContactModel(hand) as model:
-        ends = {n: model.distances(q, model.pairs) for n, q in poses.items()}
         for i, a in enumerate(names):
             for b in names[i + 1:]:
-                move = plan_move(hand, poses[a], poses[b], config)
-                detours += not move.straight
-                d = np.array([model.distances(q, model.pairs) for q in move.poses(u, lower, upper)])
-                end = np.minimum(ends[a], ends[b])
-                contact = end < config.margin
-                # 0.1 mm: between the planner's samples the path may dip a little.
-                ok_free = np.all(d[:, ~contact] >= config.margin - 1e-4)
-                ok_contact = np.all(d[:, contact] >= np.minimum(end[contact], 0.0) - 1e-4)
-                if not (ok_free and ok_contact and move.cleared):
-                    failures.append((a, b, round(1e3 * float(d.min()), 2)))
+                transition = plan_transition(hand, poses[a], poses[b], config)
+                detours += transition.kind != "straight"
+                for move in transition.moves:  # one, or two through the open hand
+                    d = np.array([model.distances(q, model.pairs) for q in move.poses(u, lower, upper)])
+                    end = np.minimum(model.distances(move.a, model.pairs), model.distances(move.b, model.pairs))
+                    contact = end < config.margin
+                    # 0.1 mm: between the samples checked here the path may dip a little.
+                    ok_free = np.all(d[:, ~contact] >= config.margin - 1e-4)
+                    ok_contact = np.all(d[:, contact] >= np.minimum(end[contact], 0.0) - 1e-4)
+                    if not (ok_free and ok_contact and move.cleared):
+                        failures.append((a, b, transition.kind, round(1e3 * float(d.min()), 2)))
     assert failures == [], f"{len(failures)} moves do not clear: {failures[:10]}"
     assert detours > 0  # the straight moves alone would not clear (K to M goes 11 mm deep on paper15)
 
@@ -60,7 +70,12 @@ def test_the_committed_table_is_the_planner_s(hand: str) -> None:
     assert table, f"sila_core/motion/moves/{hand}.json is missing: python -m sila_core.motion.transitions {hand}"
     config = TransitionConfig()
     assert (table["margin"], table["samples"]) == (config.margin, config.samples)
-    assert table["not_cleared"] == []
+    # A move the planner could not clear is made through the open hand, and that clears.
+    poses = _poses(hand)
+    for key in table["not_cleared"]:
+        a, b = key.split(">")
+        transition = plan_transition(hand, poses[a], poses[b], config)
+        assert transition.kind == "via open" and transition.cleared, key
     names = set(_shape_names(hand).values())
     for key in table["detours"]:
         a, b = key.split(">")
@@ -109,14 +124,14 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
 
 
 def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
-    # Every move between the alphabet's shapes clears (above), so the refusal is driven by a planner
-    # that reports one it could not clear.
+    # Every transition between the alphabet's shapes clears (above), so the refusal is driven by a
+    # planner that reports one it could not clear.
     import sila_core.motion.words as words
 
     def stuck(hand, a, b, config):  # noqa: ANN001, ANN202
-        return Move(a, b, np.zeros((2, len(a))), 3.2e-3, -3.2e-3, False)
+        return Transition((Move(a, b, np.zeros((2, len(a))), 3.2e-3, -3.2e-3, False),))
 
-    monkeypatch.setattr(words, "plan_move", stuck)
+    monkeypatch.setattr(words, "plan_transition", stuck)
     with pytest.raises(ConfigError, match=r"found no move from open to A that keeps the hand clear of itself "
                                           r"\(overlap 3.20 mm") as err:
         compose("A", SpellingConfig(rate=4.0))

@@ -9,6 +9,10 @@ Where the straight move clears, the detour is zero and the move is the composer'
 bit for bit. Otherwise the detour is the smallest (least squares) that clears, found by
 scipy.optimize.least_squares over the joints of the links that come close.
 
+Where no detour clears (6 of `human23`'s 465 pairs of shapes, N to T among them: the thumb
+cannot pass from under two fingers to between them without going through one), the hand opens
+between the two shapes: two moves, each in half the slot, through the open hand.
+
 A move clears when, at every sample along it, by the simulator's own collision shapes
 (`sila_core.sim.contact.ContactModel`):
 
@@ -49,6 +53,9 @@ def bumps(u: np.ndarray) -> np.ndarray:
     u = np.clip(u, 0.0, 1.0)
     even = 64.0 * (u * (1.0 - u)) ** 3
     return np.stack([even, even * (1.0 - 2.0 * u) * 2.6], axis=1)
+
+
+SLACK = 1e-5  # m: how far a move may fall short of its bounds and still clear (the solver's slack)
 
 
 @dataclass(frozen=True)
@@ -166,14 +173,19 @@ def _plan_move(hand: str, a_bytes: bytes, b_bytes: bytes, margin: float, samples
         return frames, np.array([model.distances(q, pairs) for q in frames])
 
     zero = np.zeros((2, n))
-    _, d = check(zero)
-    detour = zero
+    # The table's detour first (the straight move did not clear when it was made); the table's
+    # verdict on a move it could not clear is not tried again.
     stored = _stored(hand, a_bytes, b_bytes, margin, samples) if use_table else None
-    if stored is not None and np.any(d < need - 1e-9):
+    known_stuck = stored is not None and _stored_stuck(hand, a_bytes, b_bytes)
+    d = None
+    if stored is not None:
         _, d_stored = check(stored)
-        if np.all(d_stored >= need - 1e-5):
+        if np.all(d_stored >= need - SLACK) or known_stuck:
             detour, d = stored, d_stored
-    if np.any(d < need - 1e-9):
+    if d is None:
+        detour = zero
+        _, d = check(zero)
+    if not np.all(d >= need - SLACK) and not known_stuck:
         # Only pairs that come near, and only the joints that move them apart; pairs the detour
         # brings near join the problem and it is solved again.
         watch: list[int] = []
@@ -182,10 +194,10 @@ def _plan_move(hand: str, a_bytes: bytes, b_bytes: bytes, margin: float, samples
             watch += [k for k in np.flatnonzero(d.min(axis=0) < need + 3e-3) if k not in watch]
             detour = _detour(ck, a, b, at, detour, tuple(pairs[k] for k in watch), need[watch])
             _, d = check(detour)
-            if np.all(d >= need - 1e-5):
+            if np.all(d >= need - SLACK):
                 break
             at = dense  # it dipped between the samples: optimise where it is checked
-    cleared = bool(np.all(d >= need - 1e-5))  # 0.01 mm: the solver's slack
+    cleared = bool(np.all(d >= need - SLACK))
     free_pairs = ~contact
     clearance = float(d[:, free_pairs].min()) if np.any(free_pairs) else float("inf")
     return Move(a, b, detour, max(0.0, -float(d.min())), clearance, cleared)
@@ -234,6 +246,64 @@ def _stored(hand: str, a_bytes: bytes, b_bytes: bytes, margin: float, samples: i
     detour = np.array(entry, dtype=np.float64)
     detour[1] *= sign
     return detour
+
+
+def _stored_stuck(hand: str, a_bytes: bytes, b_bytes: bytes) -> bool:
+    """Whether the table records this move as one the planner could not clear (not tried again)."""
+    names = _shape_names(hand)
+    a, b = names.get(a_bytes), names.get(b_bytes)
+    stuck = set(_table(hand).get("not_cleared", ()))
+    return f"{a}>{b}" in stuck or f"{b}>{a}" in stuck
+
+
+@dataclass(frozen=True)
+class Transition:
+    """How the composer goes from one shape to the next: one move, or, where no single move
+    clears, two through the open hand (each half of the slot)."""
+
+    moves: tuple[Move, ...]
+
+    @property
+    def kind(self) -> str:
+        if len(self.moves) == 2:
+            return "via open"
+        return "straight" if self.moves[0].straight else "detour"
+
+    @property
+    def cleared(self) -> bool:
+        return all(m.cleared for m in self.moves)
+
+    @property
+    def overlap(self) -> float:
+        return max(m.overlap for m in self.moves)
+
+    @property
+    def clearance(self) -> float:
+        return min(m.clearance for m in self.moves)
+
+    def poses(self, u: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        if len(self.moves) == 1:
+            return self.moves[0].poses(u, lower, upper)
+        first = u < 0.5
+        out = np.empty((len(u), len(self.moves[0].a)))
+        out[first] = self.moves[0].poses(2.0 * u[first], lower, upper)
+        out[~first] = self.moves[1].poses(2.0 * u[~first] - 1.0, lower, upper)
+        return out
+
+
+def plan_transition(hand: str, a: np.ndarray, b: np.ndarray, config: TransitionConfig = TransitionConfig()) -> Transition:
+    """The move from a to b (`plan_move`); where it cannot clear and neither end is the open hand,
+    the two moves a -> open -> b if both clear (the hand opens between the two shapes)."""
+    move = plan_move(hand, a, b, config)
+    if move.cleared:
+        return Transition((move,))
+    from sila_core.model.hands import hand_model
+
+    open_hand = np.array(hand_model(hand).default, dtype=np.float64)
+    if np.array_equal(a, open_hand) or np.array_equal(b, open_hand):
+        return Transition((move,))
+    via = (plan_move(hand, a, open_hand, config), plan_move(hand, open_hand, b, config))
+    return Transition(via) if all(m.cleared for m in via) else Transition((move,))
 
 
 def _plan_fresh(job: tuple) -> Move:

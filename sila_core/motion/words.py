@@ -21,7 +21,7 @@ from sila_core.model.hand import NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 from sila_core.motion.alphabet import alphabet
 from sila_core.motion.reference import ReferenceMotion
-from sila_core.motion.transitions import Move, TransitionConfig, min_jerk, plan_move  # noqa: F401 (min_jerk: this module's name as before)
+from sila_core.motion.transitions import Move, Transition, TransitionConfig, min_jerk, plan_transition  # noqa: F401 (min_jerk: this module's name as before)
 
 # Letters per second: 0.2 s a letter, the fast rate of a fingerspelling legibility study (README),
 # and about its slow, teaching rate (0.67 s a letter).
@@ -117,12 +117,12 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
         rows = seg == k
         if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
-            move = plan_move(hand, pose_a, pose_b, config.transitions)
+            move = plan_transition(hand, pose_a, pose_b, config.transitions)
             moves.append((next(label), move, t_a, t_b))
         else:
             if planned:
                 next(label)
-            move = Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True)
+            move = Transition((Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True),))
         frames[rows] = move.poses(u[rows], lower, upper)
     stuck = [(name, m) for name, m, _, _ in moves if not m.cleared]
     if stuck:
@@ -144,7 +144,7 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     if moves:
         # What the composer planned: each move, its start and end (s), whether it detours, its
         # deepest overlap and its clearance (mm).
-        metadata["moves"] = json.dumps([[name, round(t_a, 6), round(t_b, 6), "straight" if m.straight else "detour",
+        metadata["moves"] = json.dumps([[name, round(t_a, 6), round(t_b, 6), m.kind,
                                          round(1e3 * m.overlap, 4), round(1e3 * min(m.clearance, 1.0), 4)]
                                         for name, m, t_a, t_b in moves])
         metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m, _, _ in moves):.4f}"
