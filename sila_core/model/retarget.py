@@ -125,22 +125,33 @@ class Retargeter:
         if q0.shape != self.lower.shape or not np.all(np.isfinite(q0)):
             raise ConfigError(f"start: expected {self.lower.size} finite angles, got shape {q0.shape}")
         q0 = np.clip(q0, self.lower, self.upper)
-        w_orient = np.sqrt(cfg.orientation_weight) * ORIENTATION_LENGTH_M if palm is not None else 0.0
         w_reg = np.sqrt(cfg.regularization) * ORIENTATION_LENGTH_M
 
         def residual(q: np.ndarray) -> np.ndarray:
-            v, r = self.vectors(self.robot.name, q)
-            parts = [(self._sqrt_w * (v - target)).ravel()]
-            if w_orient:
-                parts.append(w_orient * (r - palm).ravel())
-            parts.append(w_reg * (q - q0))
-            return np.concatenate(parts)
+            return np.concatenate([self._misses(q, target, palm), w_reg * (q - q0)])
 
         result = least_squares(residual, q0, bounds=(self.lower, self.upper), method="trf", x_scale=1.0,
                                max_nfev=cfg.max_evaluations, xtol=1e-10, ftol=1e-12, gtol=1e-10)
         q = np.clip(result.x, self.lower, self.upper)
         error = float(np.linalg.norm(self.vectors(self.robot.name, q)[0] - target, axis=1).max())
         return Retargeted(q, error, int(result.nfev))
+
+    def _misses(self, q: np.ndarray, target: np.ndarray, palm: np.ndarray | None) -> np.ndarray:
+        """The fit's residuals at robot angles q, without the pull toward the start: the weighted
+        vector misses and, where `palm` is given, the palm rotation's (in metres)."""
+        v, r = self.vectors(self.robot.name, q)
+        parts = [(self._sqrt_w * (v - target)).ravel()]
+        if palm is not None and self.config.orientation_weight:
+            parts.append(np.sqrt(self.config.orientation_weight) * ORIENTATION_LENGTH_M * (r - palm).ravel())
+        return np.concatenate(parts)
+
+    def cost(self, source_angles: np.ndarray, angles: np.ndarray) -> float:
+        """How far robot `angles` are from retargeting the source pose: the fit's objective
+        without its pull toward the start (m^2)."""
+        v, palm = self.vectors(self.source.name, np.asarray(source_angles, dtype=np.float64))
+        misses = self._misses(np.asarray(angles, dtype=np.float64), self.scale * v,
+                              palm if self._has_palm[self.robot.name] else None)
+        return float(np.sum(misses**2))
 
     def from_pose(self, angles: np.ndarray, start: np.ndarray | None = None) -> Retargeted:
         """The robot's angles for a pose of the source hand (its joint vector)."""

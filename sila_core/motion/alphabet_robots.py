@@ -293,26 +293,13 @@ def _round_within(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.nda
     return np.clip(np.round(q / ROUND) * ROUND, np.ceil(lower / ROUND - 1e-9) * ROUND, np.floor(upper / ROUND + 1e-9) * ROUND)
 
 
-def fit_cost(retargeter: Retargeter, source_angles: np.ndarray, angles: np.ndarray) -> float:
-    """The retargeting objective without its pull toward the start: weighted squared vector
-    misses (m^2) and, on a robot with a wrist, the palm rotation's."""
-    from sila_core.model.retarget import ORIENTATION_LENGTH_M
-
-    v, palm = retargeter.vectors(SOURCE, source_angles)
-    w, rot = retargeter.vectors(retargeter.robot.name, angles)
-    cost = float(np.sum(retargeter._sqrt_w**2 * (w - retargeter.scale * v) ** 2))
-    if "palm" in retargeter.robot.links_by_name:
-        cost += retargeter.config.orientation_weight * ORIENTATION_LENGTH_M**2 * float(np.sum((rot - palm) ** 2))
-    return cost
-
-
 def retarget(retargeter: Retargeter, source_angles: np.ndarray) -> np.ndarray:
     """The robot's angles for a human23 pose: fitted from the robot's default pose and from the
-    middle of its ranges, the lower `fit_cost` kept (the default's on a tie)."""
+    middle of its ranges, the lower `Retargeter.cost` kept (the default's on a tie)."""
     spec = retargeter.robot
     starts = (np.array(spec.default), (np.array(spec.lower) + np.array(spec.upper)) / 2)
     fits = [retargeter.from_pose(source_angles, start).angles for start in starts]
-    costs = [fit_cost(retargeter, source_angles, q) for q in fits]
+    costs = [retargeter.cost(source_angles, q) for q in fits]
     return fits[int(np.argmin(costs))]
 
 
