@@ -220,6 +220,7 @@ def _table(hand: str) -> dict:
     return raw
 
 
+@cache  # read by every planned move's table lookup
 def _shape_names(hand: str) -> dict[bytes, str]:
     from sila_core.model.hands import hand_model
     from sila_core.motion.alphabet import alphabet
