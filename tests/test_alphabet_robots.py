@@ -40,9 +40,11 @@ def test_the_committed_robot_alphabet_loads_and_is_current(robot: str) -> None:
         assert s.legible == (not s.not_legible)
         if s.twin_of is not None:
             assert np.array_equal(s.angles, table[s.twin_of].angles) and s.twin_reason
-    # The template read-out reads each shape as its class (twins as one).
+    # The template read-out reads each shape as its class (twins as one); a movement letter where
+    # its movement ends.
     config = ReadoutConfig(distance="fingertips", hand_model=robot)
-    readings = classify(np.array([s.angles for s in table.values()]), config)
+    ends = [s.angles if s.movement is None else s.movement.key_poses(s.angles)[-1] for s in table.values()]
+    readings = classify(np.array(ends), config)
     assert [table[r.nearest].reads_as for r in readings] == [s.reads_as for s in table.values()]
 
 
@@ -66,7 +68,7 @@ def test_every_robot_shape_holds_in_the_simulation_without_self_penetration(robo
 
 # A cheap regeneration: a few letters, each a different case (a contact kept, a twin, a missing
 # finger or an orientation the robot lacks).
-@pytest.mark.parametrize(("robot", "letters"), [("leap", ("F", "9", "G", "Q")), ("shadow", ("D",))])
+@pytest.mark.parametrize(("robot", "letters"), [("leap", ("F", "9", "G", "Q")), ("shadow", ("D", "Z"))])
 def test_a_few_letters_regenerate_to_the_committed_entries(robot: str, letters: tuple[str, ...]) -> None:
     committed = json.loads(ar.table_path(robot).read_text())["letters"]
     fresh = ar.build(robot, letters)["letters"]
@@ -98,9 +100,22 @@ def test_reasons_follow_what_was_measured() -> None:
             assert table[c].measured["nearest_orientation"] == "up"
     # LEAP has no wrist: Q is G's shape with the same angles, one class.
     assert leap["Q"].twin_of == "G"
-    # Movement letters are held still on the robots.
-    for table in (leap, shadow):
-        assert any(r.startswith("movement") for r in table["J"].not_legible)
+    # LEAP has no wrist: J and Z are held still, J as I's shape.
+    assert leap["J"].movement is None and leap["J"].twin_of == "I"
+    assert any(r.startswith("movement: held as") for r in leap["J"].not_legible)
+    # Shadow's wrist draws them: only the wrist moves, and the stroke's distance from human23's
+    # decides the verdict.
+    wrist = [hand_model("shadow").joint_names.index(n) for n in ("wrist_j2", "wrist_j1")]
+    for c in ("J", "Z"):
+        s = shadow[c]
+        assert s.movement is not None and sorted(s.movement.joints) == sorted(wrist) and s.twin_of is None
+        keys = s.movement.key_poses(s.angles)
+        still = np.ones(keys.shape[1], dtype=bool)
+        still[wrist] = False
+        assert np.all(keys[:, still] == s.angles[still]) and np.ptp(keys[:, wrist], axis=0).max() > 0.3
+        assert s.measured["movement_deepest_mm"] <= 1e3 * ar.MAX_OVERLAP
+        off = s.measured["movement_stroke_mm"] > ar.MOVEMENT_TOLERANCE
+        assert off == any(r.startswith(f"movement: the {s.movement.tracer} draws") for r in s.not_legible), c
     # A legible shape is nearest its own human23 handshape and keeps every contact it needs.
     for table in (leap, shadow):
         for s in table.values():
@@ -124,4 +139,13 @@ def test_bad_input_is_one_line() -> None:
     for data in bad:
         with pytest.raises(ConfigError, match="regenerate it with") as err:
             ar.parse(data, "leap", ar.table_path("leap"))
+        assert "\n" not in str(err.value)
+    raw = json.loads(ar.table_path("shadow").read_text())
+    z = raw["letters"]["Z"]
+    for movement in ({**z["movement"], "joints": ["nowhere", "wrist_j1"]},
+                     {**z["movement"], "waypoints": z["movement"]["waypoints"][:2]},
+                     {**z["movement"], "waypoints": [[9.0, 0.0]] * 4}, {**z["movement"], "tracer": "pinky"}):
+        data = {**raw, "letters": {**raw["letters"], "Z": {**z, "movement": movement}}}
+        with pytest.raises(ConfigError, match="letter 'Z': movement") as err:
+            ar.parse(data, "shadow", ar.table_path("shadow"))
         assert "\n" not in str(err.value)

@@ -47,10 +47,12 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(argv, message, capsys,
     assert list(tmp_path.iterdir()) == []
 
 
-def test_vox_quiz_jumpy_on_human23_reads_back_the_text_itself(capsys) -> None:
+@pytest.mark.parametrize("hand", ["human23", "shadow"])
+def test_vox_quiz_jumpy_reads_back_the_text_itself(hand: str, capsys) -> None:
     # Against the text, not against twin classes: on the human-range hand V, Q, Z, J and P are
-    # each their own sign, so the template read-out must name each letter as written.
-    assert main(["spell", "VOX QUIZ JUMPY", "--hand-model", "human23", "--json"]) == 0
+    # each their own sign, and on Shadow's its wrist draws J and Z, so the template read-out
+    # must name each letter as written.
+    assert main(["spell", "VOX QUIZ JUMPY", "--hand-model", hand, "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["text_classes"] == "VOXQUIZJUMPY"
     assert doc["templates"]["read"] == "VOXQUIZJUMPY" and doc["templates"]["character_error_rate"] == 0.0

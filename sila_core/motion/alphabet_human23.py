@@ -44,7 +44,7 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model
-from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, lookup  # noqa: F401 (TIP_NAMES: the tracers' names)
+from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, key_path, lookup  # noqa: F401 (TIP_NAMES: the tracers' names)
 
 HAND = "human23"
 JOINT_NAMES: tuple[str, ...] = hand_model(HAND).joint_names
@@ -102,6 +102,12 @@ class Movement:
     waypoints: tuple[tuple[float, float, float], ...]  # (forearm_rot, wrist_flex, wrist_dev), after the start
     tracer: str  # the fingertip that draws the letter
     description: str
+
+    def key_poses(self, angles: np.ndarray) -> np.ndarray:
+        """(K + 1, 23): the held pose `angles`, then each waypoint's, the hand held as it is."""
+        keys = np.repeat(np.asarray(angles, dtype=np.float64)[None], len(self.waypoints) + 1, axis=0)
+        keys[1:, :3] = self.waypoints
+        return keys
 
 
 MOVEMENTS: dict[str, Movement] = {
@@ -235,25 +241,13 @@ def handshape(char: str) -> Human23Shape:
     return lookup(ALPHABET, char)
 
 
-def _min_jerk(u: np.ndarray) -> np.ndarray:
-    u = np.clip(u, 0.0, 1.0)
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
-
-
 def movement_path(letter: str, frames: int = 60) -> np.ndarray:
     """(frames, 23) angles of a movement letter (J, Z): its handshape from the start pose through
     each waypoint of the forearm and wrist, a minimum-jerk stroke per segment, equal times."""
     shape = handshape(letter)
     if shape.movement is None:
         raise ConfigError(f"letter {letter!r} is not a movement, expected one of {', '.join(MOVEMENTS)}")
-    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
-        raise ConfigError(f"frames: {frames!r}, expected an integer >= 2")
-    keys = np.repeat(shape.angles[None], len(shape.movement.waypoints) + 1, axis=0)
-    keys[1:, :3] = shape.movement.waypoints
-    s = np.linspace(0.0, len(keys) - 1, frames)
-    seg = np.minimum(s.astype(int), len(keys) - 2)
-    w = _min_jerk(s - seg)[:, None]
-    return keys[seg] + w * (keys[seg + 1] - keys[seg])
+    return key_path(shape.movement.key_poses(shape.angles), frames)
 
 
 @cache

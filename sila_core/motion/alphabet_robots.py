@@ -32,8 +32,14 @@ measured on its shape (`measure`):
   wrist flexion the robots lack;
 - a missing finger: a finger the robot lacks that is straight in human23's shape (its tip at least
   `EXTENDED` of the finger's length from its knuckle), as I, Y, B or 5's little finger;
-- movement: J and Z are held as their handshapes (I, 1) without the movement; the reason gives how
-  far, retargeted frame by frame, the robot's palm misses the movement's orientations.
+- movement: on a robot with a wrist (Shadow), J and Z move: the letter's handshape is held while the
+  wrist passes through key poses fitted (`fit_movement`) so that the tracing fingertip (J's pinky,
+  Z's index) draws human23's stroke relative to where it starts, as the viewer sees it (the root
+  frame's x and z; depth weighs a fifth), within the wrist's limits. The movement is legible when
+  that stroke is within `MOVEMENT_TOLERANCE` (RMS, human23's size) of human23's, the distance that
+  keeps two handshapes apart. Without a wrist (LEAP) J and Z are held as I and 1 without it; the
+  reason gives how far, retargeted frame by frame, the robot's palm misses the movement's
+  orientations.
 
 Twins: the ASL twins of human23 (0/O, 2/V, 6/W, 9/F) and, on a robot, entries whose angles come
 out the same as an earlier letter's (G and Q on LEAP, which has no wrist; J and I): one class for
@@ -50,6 +56,7 @@ from functools import cache
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model, urdf_path
@@ -57,12 +64,12 @@ from sila_core.model.kinematics import HandKinematics
 from sila_core.model.retarget import RetargetConfig, Retargeter
 from sila_core.model.spec import FINGERS, LANDMARK_NAMES
 from sila_core.motion import alphabet_human23 as h23
-from sila_core.motion.handshapes import ASL_SOURCE, lookup
+from sila_core.motion.handshapes import ASL_SOURCE, key_path, lookup
 
 ROBOTS = ("shadow", "leap")
 SOURCE = h23.HAND
 FORMAT = "sila-robot-alphabet"
-VERSION = 1
+VERSION = 2
 TABLE_DIR = Path(__file__).resolve().parent / "robot_alphabets"
 ROUND = 1e-3  # rad: the stored angles' resolution
 CONTACT_GAP = 0.5e-3  # m: a contact is made when its surfaces are at most this far apart
@@ -70,6 +77,10 @@ MAX_OVERLAP = 0.5e-3  # m: the deepest overlap a stored shape may have
 EXTENDED = 0.95  # a finger whose tip is this fraction of its length from its knuckle is straight, shown
 # (on human23 the straight ones are at 1.0, the most open curved one, C's little finger, at 0.86)
 MOVEMENT_FRAMES = 9  # frames of a movement path retargeted to measure it
+MOVEMENT_SAMPLES = 8  # samples per stroke of a movement when its key poses are fitted
+MOVEMENT_TOLERANCE = 20.0  # mm RMS, human23's size: the tracer's stroke against human23's
+MOVEMENT_DEPTH_WEIGHT = 0.2  # the weight of the stroke's depth (toward the viewer) in the fit
+MOVEMENT_REGULARISATION = 1e-3  # m per rad: keeps the wrist's key poses near zero where the stroke allows
 TIP_INDEX = {f: LANDMARK_NAMES.index(f"{f}_tip") for f in FINGERS}
 MCP_INDEX = {f: LANDMARK_NAMES.index(f"{f}_mcp") for f in FINGERS}
 
@@ -91,6 +102,24 @@ def link_name(hand: str, link: str) -> str | None:
 
 
 @dataclass(frozen=True)
+class RobotMovement:
+    """A movement letter on a robot: its handshape held while `joints` (the wrist's) pass through
+    `waypoints` after the shape's own values, a minimum-jerk stroke each."""
+
+    shape: str  # the letter whose hand it holds
+    joints: tuple[int, ...]  # indices into the robot's joint vector
+    waypoints: np.ndarray  # (K, len(joints)) radians
+    tracer: str  # the fingertip that draws the letter
+    description: str
+
+    def key_poses(self, angles: np.ndarray) -> np.ndarray:
+        """(K + 1, n): the held pose `angles`, then each waypoint's, the hand held as it is."""
+        keys = np.repeat(np.asarray(angles, dtype=np.float64)[None], len(self.waypoints) + 1, axis=0)
+        keys[1:, list(self.joints)] = self.waypoints
+        return keys
+
+
+@dataclass(frozen=True)
 class RobotShape:
     """One letter on a robot hand: its angles, its contacts and whether (and why not) it is legible."""
 
@@ -103,7 +132,7 @@ class RobotShape:
     legible: bool = True
     not_legible: tuple[str, ...] = ()  # why not, from `measured`
     measured: dict = field(default_factory=dict)
-    movement: None = None  # the robots hold J and Z still
+    movement: RobotMovement | None = None  # J and Z on a robot with a wrist
     source: str = ASL_SOURCE
 
     @property
@@ -267,6 +296,10 @@ def verdict(hand: str, letter: str, angles: np.ndarray, m: dict, movement_miss_d
     if m["nearest_orientation"] != human.orientation:
         reasons.append(f"orientation: the palm {m['orientation_deg']:.0f} deg from human23's '{human.orientation}' "
                        f"({h23.ORIENTATIONS[human.orientation][1]}), nearest '{m['nearest_orientation']}'; {_range_text(hand)}")
+    if moves and m["movement_stroke_mm"] > MOVEMENT_TOLERANCE:
+        reasons.append(f"movement: the {human.movement.tracer} draws {letter} {m['movement_stroke_mm']:.0f} mm RMS "
+                       f"from human23's stroke ({m['movement_extent_mm']:.0f} mm across) in the viewer's plane, "
+                       f"more than {MOVEMENT_TOLERANCE:.0f} mm; {_range_text(hand)}")
     if human.movement is not None and not moves:
         miss = "" if movement_miss_deg is None else (
             f"; retargeted frame by frame, the palm misses the movement's by up to {movement_miss_deg:.0f} deg")
@@ -284,7 +317,8 @@ def inputs_digest(robot: str) -> str:
     for hand in (SOURCE, robot):
         h.update(urdf_path(hand).read_bytes())
     h.update(repr((RetargetConfig(robot=robot, source=SOURCE), ROUND, CONTACT_GAP, MAX_OVERLAP, EXTENDED,
-                   MOVEMENT_FRAMES, VERSION)).encode())
+                   MOVEMENT_FRAMES, MOVEMENT_SAMPLES, MOVEMENT_TOLERANCE, MOVEMENT_DEPTH_WEIGHT,
+                   MOVEMENT_REGULARISATION, VERSION)).encode())
     return h.hexdigest()
 
 
@@ -328,6 +362,60 @@ def movement_miss_deg(robot: str, letter: str, retargeter: Retargeter) -> float:
     return max(_angle_deg(h23.palm_rotation(a), palm_rotation(robot, b)) for a, b in zip(path, robot_path, strict=True))
 
 
+def wrist_joints(robot: str) -> tuple[int, ...]:
+    """Indices of the robot's wrist and forearm joints (none on LEAP)."""
+    return tuple(i for i, n in enumerate(hand_model(robot).joint_names) if n.startswith(("wrist", "forearm")))
+
+
+def _stroke(hand: str, path: np.ndarray, tracer: str) -> np.ndarray:
+    """(F, 3) the tracer's tip along `path`, from where it starts, in the root frame, human23's size."""
+    kin = _kin(hand)
+    tip = np.array([kin.landmarks(q)[TIP_INDEX[tracer]] for q in path]) / hand_scale(hand)
+    return tip - tip[0]
+
+
+_VIEW = np.array([1.0, MOVEMENT_DEPTH_WEIGHT, 1.0])  # root frame: x thumb side, y toward -camera, z fingers up
+
+
+def fit_movement(robot: str, letter: str, held: np.ndarray) -> tuple[RobotMovement, np.ndarray, dict] | None:
+    """J or Z on the robot: the wrist's start and key poses (within its limits) whose stroke of the
+    tracing fingertip best matches human23's, the fingers held at `held`; the movement, the start
+    pose and what was measured (the stroke's RMS in the viewer's plane, human23's extent, mm).
+    None on a robot without a wrist."""
+    joints = wrist_joints(robot)
+    if not joints:
+        return None
+    human = h23.ALPHABET[letter]
+    mv = human.movement
+    human_keys = mv.key_poses(human.angles)
+    frames = (len(human_keys) - 1) * MOVEMENT_SAMPLES + 1
+    target = _stroke(SOURCE, key_path(human_keys, frames), mv.tracer)
+    spec = hand_model(robot)
+    lo, hi = np.array(spec.lower)[list(joints)], np.array(spec.upper)[list(joints)]
+    k, j = len(human_keys), len(joints)
+
+    def keys_of(x: np.ndarray) -> np.ndarray:
+        keys = np.repeat(np.asarray(held, dtype=np.float64)[None], k, axis=0)
+        keys[:, list(joints)] = x.reshape(k, j)
+        return keys
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        d = (_stroke(robot, key_path(keys_of(x), frames), mv.tracer) - target) * _VIEW
+        return np.concatenate([d.ravel(), MOVEMENT_REGULARISATION * x])
+
+    fits = [least_squares(residuals, np.tile(x0, k), bounds=(np.tile(lo, k), np.tile(hi, k)))
+            for x0 in (np.clip(np.zeros(j), lo, hi), (lo + hi) / 2)]
+    x = min(fits, key=lambda f: f.cost).x.reshape(k, j)
+    x = np.clip(np.round(x / ROUND) * ROUND, np.ceil(lo / ROUND - 1e-9) * ROUND, np.floor(hi / ROUND + 1e-9) * ROUND)
+    start = keys_of(x.ravel())[0]
+    movement = RobotMovement(mv.shape, joints, x[1:], mv.tracer, mv.description)
+    drawn = _stroke(robot, key_path(movement.key_poses(start), frames), mv.tracer)
+    plane = [0, 2]
+    rms = float(1e3 * np.sqrt(((drawn - target)[:, plane] ** 2).sum(axis=1).mean()))
+    extent = float(1e3 * np.linalg.norm(target[:, plane], axis=1).max())
+    return movement, start, {"movement_stroke_mm": round(rms, 1), "movement_extent_mm": round(extent, 1)}
+
+
 def build(robot: str, letters: tuple[str, ...] | None = None, progress: bool = False) -> dict:
     """The robot's table (the file's content) for all of human23's letters, or for `letters`
     (with the letters their ASL twins need; a robot twin is found among the letters built)."""
@@ -351,12 +439,16 @@ def build(robot: str, letters: tuple[str, ...] | None = None, progress: bool = F
     with ContactModel(robot) as model:
         for name in order:
             human = h23.ALPHABET[name]
+            movement = None
             if human.twin_of is not None and human.twin_of in entries:
                 q = np.array(entries[human.twin_of]["angles"])
                 twin, reason = entries[human.twin_of]["twin_of"] or human.twin_of, human.twin_reason
             else:
                 q, _, fitted = fit_shape(robot, name, retargeter, model)
                 fits[name] = measure(robot, name, fitted, model)["tip_error_mm"]
+                moving = fit_movement(robot, name, q) if human.movement is not None else None
+                if moving is not None:
+                    movement, q, stroke = moving
                 twin = by_angles.get(q.tobytes())
                 reason = f"the same angles as {twin} on {robot}" if twin else ""
             by_angles.setdefault(q.tobytes(), name)
@@ -365,10 +457,17 @@ def build(robot: str, letters: tuple[str, ...] | None = None, progress: bool = F
             miss = movement_miss_deg(robot, name, retargeter) if human.movement is not None else None
             if miss is not None:
                 m["movement_miss_deg"] = round(miss, 1)
-            reasons = verdict(robot, name, q, m, miss)
+            if movement is not None:
+                path = key_path(movement.key_poses(q), MOVEMENT_SAMPLES * len(movement.waypoints) + 1)
+                m.update(stroke, movement_deepest_mm=round(1e3 * max(model.deepest(p) for p in path), 3))
+            reasons = verdict(robot, name, q, m, miss, moves=movement is not None)
             made = [pair for pair, gap in m["contact_gaps_mm"].items() if gap is not None and gap <= 1e3 * CONTACT_GAP]
             entries[name] = {
                 "angles": [round(float(v), 3) for v in q],
+                **({} if movement is None else {"movement": {
+                    "shape": movement.shape, "tracer": movement.tracer,
+                    "joints": [hand_model(robot).joint_names[i] for i in movement.joints],
+                    "waypoints": [[round(float(v), 3) for v in w] for w in movement.waypoints]}}),
                 "description": human.description,
                 "contacts": [[link_name(robot, a), link_name(robot, b)] for a, b in (p.split("+") for p in made)],
                 "twin_of": twin,
@@ -442,9 +541,27 @@ def parse(data: object, robot: str, where: Path) -> dict[str, RobotShape]:
             raise _bad(where, f"letter {name!r}: twin_of must name a letter that is no twin, legible must be true "
                        "iff there is no reason")
         q.setflags(write=False)
+        movement = None if "movement" not in e else _parse_movement(e["movement"], name, spec, where)
         out[name] = RobotShape(name, q, str(e.get("description", "")), contacts, twin, str(e.get("twin_reason", "")),
-                               legible, reasons, dict(e.get("measured", {})))
+                               legible, reasons, dict(e.get("measured", {})), movement)
     return out
+
+
+def _parse_movement(data: object, letter: str, spec, where: Path) -> RobotMovement:  # noqa: ANN001 (a HandSpec)
+    human = h23.ALPHABET[letter].movement
+    try:
+        joints = tuple(spec.joint_names.index(str(n)) for n in data["joints"])
+        waypoints = np.array(data["waypoints"], dtype=np.float64)
+        ok = human is not None and data["shape"] == human.shape and data["tracer"] == human.tracer
+    except (KeyError, TypeError, ValueError):
+        ok = False
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    if not ok or waypoints.shape != (len(human.waypoints), len(joints)) or not np.all(np.isfinite(waypoints)) \
+            or np.any(waypoints < lower[list(joints)] - 1e-9) or np.any(waypoints > upper[list(joints)] + 1e-9):
+        raise _bad(where, f"letter {letter!r}: movement: expected human23's shape and tracer, the robot's joint "
+                   f"names and {0 if human is None else len(human.waypoints)} waypoints within their limits")
+    waypoints.setflags(write=False)
+    return RobotMovement(human.shape, joints, waypoints, human.tracer, human.description)
 
 
 @cache

@@ -1,7 +1,10 @@
-"""What the manual alphabets of every hand share (`alphabet` on `paper15`, `alphabet_human23`):
-the source of their handshapes, the fingertips' names and the look-up of a character."""
+"""What the manual alphabets of every hand share (`alphabet` on `paper15`, `alphabet_human23`,
+`alphabet_robots`): the source of their handshapes, the fingertips' names, the look-up of a
+character and the path of a movement letter (J, Z) through its key poses."""
 
 from __future__ import annotations
+
+import numpy as np
 
 from sila_core.errors import ConfigError
 
@@ -15,3 +18,21 @@ def lookup(table: dict, char: str):  # noqa: ANN201
     if key not in table:
         raise ConfigError(f"character {char!r} has no handshape, expected a letter A-Z or a digit 0-9")
     return table[key]
+
+
+def min_jerk(u: np.ndarray) -> np.ndarray:
+    """The minimum-jerk profile 10u^3 - 15u^4 + 6u^5: zero velocity and acceleration at both ends."""
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+
+
+def key_path(keys: np.ndarray, frames: int) -> np.ndarray:
+    """(frames, n) poses through (K, n) key poses, a minimum-jerk stroke per segment, equal times:
+    how a movement letter moves during its hold (the word composer moves between the same keys)."""
+    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
+        raise ConfigError(f"frames: {frames!r}, expected an integer >= 2")
+    keys = np.asarray(keys, dtype=np.float64)
+    s = np.linspace(0.0, len(keys) - 1, frames)
+    seg = np.minimum(s.astype(int), len(keys) - 2)
+    w = min_jerk(s - seg)[:, None]
+    return keys[seg] + w * (keys[seg + 1] - keys[seg])

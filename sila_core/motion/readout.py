@@ -43,6 +43,7 @@ from sila_core.model.hands import DEFAULT_HAND_MODEL
 from sila_core.model.kinematics import HandKinematics
 from sila_core.motion import ReferenceMotion
 from sila_core.motion.alphabet import ALPHABET, alphabet
+from sila_core.motion.handshapes import key_path
 from sila_core.motion.holds import HoldConfig, hold_runs
 
 LIBRARIES: dict[str, tuple[str, ...]] = {
@@ -154,9 +155,7 @@ def _library_tips(library: tuple[str, ...], hand: str = DEFAULT_HAND_MODEL) -> n
         if getattr(table[n], "movement", None) is None:
             out.append(_fingertips(table[n].angles, hand))
         else:  # a movement letter: its path's last quarter, as a hold's last quarter is read
-            from sila_core.motion.alphabet_human23 import movement_path
-
-            path = movement_path(n, 60)
+            path = key_path(table[n].movement.key_poses(table[n].angles), 60)
             out.append(_fingertips(path[-15:], hand).mean(axis=0))
     return np.array(out)
 

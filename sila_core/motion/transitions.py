@@ -40,12 +40,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from sila_core.errors import ConfigError
-
-
-def min_jerk(u: np.ndarray) -> np.ndarray:
-    """The minimum-jerk profile 10u^3 - 15u^4 + 6u^5: zero velocity and acceleration at both ends."""
-    u = np.clip(u, 0.0, 1.0)
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+from sila_core.motion.handshapes import min_jerk
 
 
 def bumps(u: np.ndarray) -> np.ndarray:

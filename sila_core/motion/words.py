@@ -3,8 +3,8 @@
 Each character takes 1 / rate seconds: a minimum-jerk transition from the previous shape, then a
 hold of `hold_fraction` of the slot. The hand starts and ends open. A repeated letter is a brief
 release toward the open hand and back within its transition; a space is one slot at the open hand.
-On a hand that can make them (`human23`), the movement letters J and Z move during their hold:
-the forearm and wrist pass through the letter's waypoints, a minimum-jerk stroke each.
+On a hand that can make them (`human23`, `shadow`), the movement letters J and Z move during their hold:
+the wrist (and forearm) pass through the letter's key poses, a minimum-jerk stroke each.
 The motion's metadata lists each letter's hold interval, which the legibility read-out uses.
 """
 
@@ -92,11 +92,10 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         movement = getattr(shape, "movement", None)
         if movement is None:
             keys.append((t + slot, pose, False))
-        else:  # the forearm and wrist through the waypoints, in equal parts of the hold
-            for k, wrist in enumerate(movement.waypoints, 1):
-                waypoint = pose.copy()
-                waypoint[:3] = wrist
-                keys.append((t + move + hold * k / len(movement.waypoints), waypoint, False))
+        else:  # the wrist (and forearm) through the movement's key poses, in equal parts of the hold
+            waypoints = movement.key_poses(pose)[1:]
+            for k, waypoint in enumerate(waypoints, 1):
+                keys.append((t + move + hold * k / len(waypoints), waypoint, False))
         if c != " ":
             holds.append(LetterHold(c, t + move, t + slot))
         previous = c
