@@ -123,6 +123,30 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     assert 1e3 * deepest <= float(motion.metadata["deepest_overlap_mm"]) + 0.1
 
 
+def test_a_move_into_a_contact_stops_short_and_closes_it_early_in_the_hold() -> None:
+    # B > O brings the thumb onto the index (O's contact): the move stops `standoff` short of it
+    # when the hold begins and closes it by `approach` of the hold, along the planned path.
+    cfg = SpellingConfig(rate=8.0)
+    tc = cfg.transitions
+    motion = compose("BO", cfg)
+    still = compose("BO", replace(cfg, transitions=replace(tc, approach=0.0)))
+    b, o = json.loads(motion.metadata["letters"])
+    pair = (("thumb_distal", "index_distal"),)
+    with ContactModel("paper15") as model:
+        at_start = model.distances(motion.pose(o[1]), pair)[0]
+        assert tc.standoff - 1e-3 <= at_start <= tc.standoff + 1e-3, at_start
+        assert model.distances(still.pose(o[1]), pair)[0] < tc.margin  # without it: in contact already
+        deepest = max(model.deepest(q) for q in motion.angles)
+    t = np.arange(len(motion.angles)) * motion.frame_duration
+    reached = (t > o[1] + tc.approach * (o[2] - o[1])) & (t <= o[2])
+    np.testing.assert_allclose(motion.angles[reached], np.tile(alphabet("paper15")["O"].angles, (reached.sum(), 1)),
+                               atol=1e-12)
+    # Only the timing changes: before B's hold ends and once O's shape is reached, the same frames.
+    same = (t <= b[2]) | reached
+    np.testing.assert_array_equal(motion.angles[same], still.angles[same])
+    assert 1e3 * deepest <= float(motion.metadata["deepest_overlap_mm"]) + 0.1
+
+
 def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
     # Every transition between the alphabet's shapes clears (above), so the refusal is driven by a
     # planner that reports one it could not clear.
@@ -139,7 +163,8 @@ def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.Mon
 
 
 def test_transition_config_is_validated() -> None:
-    for bad in ({"margin": -1.0}, {"margin": float("nan")}, {"samples": 2}, {"check": "yes"}):
+    for bad in ({"margin": -1.0}, {"margin": float("nan")}, {"samples": 2}, {"check": "yes"}, {"approach": 1.0},
+                {"standoff": -1e-3}, {"approach": "slow"}):
         with pytest.raises(ConfigError, match="transitions"):
             replace(TransitionConfig(), **bad)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,7 @@ from sila_core.legibility import edit_distance, read_holds, spell_score
 from sila_core.motion import load_motion
 from sila_core.motion.alphabet import ALPHABET
 from sila_core.motion.readout import DISTANCES, ReadoutConfig
+from sila_core.motion.transitions import TransitionConfig
 from sila_core.motion.wordlist import HELD_OUT, TRAINING
 from sila_core.motion.words import OPEN, SpellingConfig, compose, letter_holds, min_jerk
 
@@ -27,10 +30,15 @@ def test_a_word_starts_and_ends_open_and_holds_each_letter() -> None:
     np.testing.assert_allclose(m.angles[-1], OPEN)
     holds = letter_holds(m)
     assert [h.char for h in holds] == ["C", "A", "B"]
+    approached = SpellingConfig().transitions.approach
     for k, h in enumerate(holds):
         assert h.start == pytest.approx(0.25 + k * 0.25 + 0.125) and h.end == pytest.approx(0.25 + (k + 1) * 0.25)
-        mid = (h.start + h.end) / 2
-        np.testing.assert_allclose(m.pose(mid), ALPHABET[h.char].angles, atol=1e-9)
+        h_end = h.start + (approached + 1.0) / 2 * (h.end - h.start)  # after any approach to a contact
+        np.testing.assert_allclose(m.pose(h_end), ALPHABET[h.char].angles, atol=1e-9)
+    # Without the approach each shape is held from the hold's start.
+    still = compose("CAB", replace(cfg, transitions=TransitionConfig(approach=0.0)))
+    for h in letter_holds(still):
+        np.testing.assert_allclose(still.pose((h.start + h.end) / 2), ALPHABET[h.char].angles, atol=1e-9)
     assert m.duration == pytest.approx(0.25 + 3 * 0.25 + 0.125 + 0.25, abs=m.frame_duration)
     assert not m.loop
 

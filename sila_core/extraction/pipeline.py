@@ -73,9 +73,11 @@ class ExtractionConfig:
     passing through each other (`sila_core.sim.contact.project`): a real hand's touching
     fingers, fitted onto this hand's thicker capsules, can overlap on it.
     hand_model: the hand the motion is for (`sila_core.model.hands`): `paper15` (the default,
-    fitted by `fit.py` or read by the vector method) or `human23` (its wrist, forearm,
+    fitted by `fit.py` or read by the vector method), `human23` (its wrist, forearm,
     abduction and opposition fitted by `fit_tree.py`, the camera's rotation to its root fixed;
-    the fit method only, no contact projection; read out in its own alphabet by fingertips).
+    the fit method only, no contact projection; read out in its own alphabet by fingertips), or
+    a robot hand (`shadow`, `leap`): fitted as `human23`, each frame retargeted onto the robot
+    (`retargeted`), read out in the robot's alphabet.
     """
 
     hand: str = "auto"
@@ -499,10 +501,31 @@ def detect_images(
     return out
 
 
+# A hand the landmark fit cannot take (coupled joints, a missing finger: the robot hands) is fitted
+# through a human's range instead: the landmarks onto this hand, then that pose retargeted onto the
+# robot through its own kinematics, frame by frame (`sila_core.model.retarget`).
+RETARGET_SOURCE = "human23"
+
+
+def retargeted(model: str) -> bool:
+    """Whether `model`'s angles come from the landmarks through RETARGET_SOURCE's fit."""
+    spec = hand_model(model)
+    return bool(spec.coupled or spec.absent_fingers)
+
+
+def _retarget(model: str, human: np.ndarray) -> np.ndarray:
+    from sila_core.model.retarget import RetargetConfig, Retargeter
+
+    return Retargeter(RetargetConfig(robot=model, source=RETARGET_SOURCE)).motion(human)
+
+
 def _fit(world: np.ndarray, image_xy: np.ndarray, right: bool, config: ExtractionConfig, sequential: bool) -> np.ndarray:
     """(T, n) fitted angles of the configured hand model."""
     if config.hand_model == DEFAULT_HAND_MODEL:
         return fit_series(world, image_xy, right, config.fit, sequential=sequential)
+    if retargeted(config.hand_model):
+        human = fit_tree_series(RETARGET_SOURCE, world, image_xy, right, config.fit, sequential=sequential).angles
+        return _retarget(config.hand_model, human)
     return fit_tree_series(config.hand_model, world, image_xy, right, config.fit, sequential=sequential).angles
 
 
@@ -561,7 +584,9 @@ def detection_angles(
         return angles_from_landmarks(d.world_landmarks, right=d.right_geometry)
     xy = d.image_landmarks[None, :, :2] * np.array([d.image_aspect, 1.0])
     if hand_model != DEFAULT_HAND_MODEL:
-        return fit_tree_series(hand_model, d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False).angles[0]
+        fitted = RETARGET_SOURCE if retargeted(hand_model) else hand_model
+        angles = fit_tree_series(fitted, d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False).angles
+        return (_retarget(hand_model, angles) if retargeted(hand_model) else angles)[0]
     return fit_series(d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False)[0]
 
 

@@ -61,6 +61,11 @@ class TransitionConfig:
     margin: float = 2.0e-3
     samples: int = 24  # points along a move where it is checked (and optimised)
     check: bool = True  # False: every move straight and unchecked, as the composer was before planning
+    # A move that closes a contact stops `standoff` (m) short of it and closes it over the first
+    # `approach` of the hold (0: at full speed by the hold's start): a hand that lags its reference
+    # then arrives slowly instead of overshooting into the contact (docs/presets.md).
+    standoff: float = 3.0e-3
+    approach: float = 0.9
 
     def __post_init__(self) -> None:
         v = self.margin
@@ -70,6 +75,10 @@ class TransitionConfig:
             raise ConfigError(f"transitions.samples: {self.samples!r}, expected an integer in [4, 200]")
         if not isinstance(self.check, bool):
             raise ConfigError(f"transitions.check: {self.check!r}, expected true or false")
+        for name, high in (("standoff", 0.02), ("approach", 0.9)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and 0 <= v <= high):
+                raise ConfigError(f"transitions.{name}: {v!r}, expected a number in [0, {high:g}]")
 
 
 @dataclass(frozen=True)
@@ -285,6 +294,25 @@ class Transition:
         out[first] = self.moves[0].poses(2.0 * u[first], lower, upper)
         out[~first] = self.moves[1].poses(2.0 * u[~first] - 1.0, lower, upper)
         return out
+
+
+def standoff_point(hand: str, transition: Transition, config: TransitionConfig = TransitionConfig()) -> float | None:
+    """Where along a one-move transition (its u in [0, 1]) the pairs it brings into contact (apart
+    at its start, within the margin at its end) are last `config.standoff` apart; None where it
+    closes no contact (or goes through the open hand)."""
+    if len(transition.moves) != 1:
+        return None
+    move = transition.moves[0]
+    ck = _checker(hand)
+    pairs = ck.model.pairs
+    d_a, d_b = ck.model.distances(move.a, pairs), ck.model.distances(move.b, pairs)
+    closing = [pairs[k] for k in np.flatnonzero((d_b < config.margin) & (d_a > d_b + config.standoff))]
+    if not closing:
+        return None
+    u = np.linspace(0.0, 1.0, 4 * config.samples + 2)
+    d = np.array([ck.model.distances(q, tuple(closing)) for q in move.poses(u, ck.lower, ck.upper)]).min(axis=1)
+    near = np.flatnonzero(d < config.standoff)
+    return float(u[max(0, near[0] - 1)]) if len(near) else None
 
 
 def plan_transition(hand: str, a: np.ndarray, b: np.ndarray, config: TransitionConfig = TransitionConfig()) -> Transition:

@@ -21,7 +21,14 @@ from sila_core.model.hand import NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model
 from sila_core.motion.alphabet import alphabet
 from sila_core.motion.reference import ReferenceMotion
-from sila_core.motion.transitions import Move, Transition, TransitionConfig, min_jerk, plan_transition  # noqa: F401 (min_jerk: this module's name as before)
+from sila_core.motion.transitions import (  # noqa: F401 (min_jerk: this module's name as before)
+    Move,
+    Transition,
+    TransitionConfig,
+    min_jerk,
+    plan_transition,
+    standoff_point,
+)
 
 # Letters per second: 0.2 s a letter, the fast rate of a fingerspelling legibility study (README),
 # and about its slow, teaching rate (0.67 s a letter).
@@ -113,16 +120,25 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     frames = np.empty((n, len(open_hand)))
     moves: list[tuple[str, Move, float, float]] = []
     label = iter(labels)
+    approaches: list[tuple[Transition, float, float, float, float]] = []
     for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
         rows = seg == k
         if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
             move = plan_transition(hand, pose_a, pose_b, config.transitions)
             moves.append((next(label), move, t_a, t_b))
+            held = k + 2 < len(keys) and not keys[k + 2][2] and np.array_equal(keys[k + 2][1], pose_b)
+            if config.transitions.approach > 0 and held:
+                s_star = standoff_point(hand, move, config.transitions)
+                if s_star is not None:
+                    approaches.append((move, s_star, t_a, t_b, t_b + config.transitions.approach * (keys[k + 2][0] - t_b)))
         else:
             if planned:
                 next(label)
             move = Transition((Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True),))
         frames[rows] = move.poses(u[rows], lower, upper)
+    for move, s_star, t_a, t_b, t_c in approaches:
+        rows = (grid >= t_a) & (grid <= t_c)
+        frames[rows] = move.poses(_approach(grid[rows], s_star, t_a, t_b, t_c), lower, upper)
     stuck = [(name, m) for name, m, _, _ in moves if not m.cleared]
     if stuck:
         name, worst = max(stuck, key=lambda nm: (nm[1].overlap, -nm[1].clearance))
@@ -151,6 +167,21 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
                            f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,
                            hand_model=hand)
+
+
+_MJ_S = np.linspace(0.0, 1.0, 4001)
+_MJ = min_jerk(_MJ_S)
+
+
+def _approach(t: np.ndarray, s_star: float, t_a: float, t_b: float, t_c: float) -> np.ndarray:
+    """A move's u at times t: its progress minimum-jerk to the standoff s_star by t_b (where the
+    hold was to start), then minimum-jerk on to its end by t_c; progress counted as the straight
+    move counts it (min_jerk(u)), so the path is the planned one, only timed again."""
+    m_star = float(min_jerk(np.array([s_star]))[0])
+    first = t <= t_b
+    m = np.where(first, m_star * min_jerk((t - t_a) / (t_b - t_a)),
+                 m_star + (1.0 - m_star) * min_jerk((t - t_b) / (t_c - t_b)))
+    return np.interp(m, _MJ, _MJ_S)
 
 
 def letter_holds(motion: ReferenceMotion) -> list[LetterHold]:
