@@ -313,7 +313,10 @@ def _tint(rec: rr.RecordingStream, tree: rr.urdf.UrdfTree, kinds: dict[str, list
 def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np.ndarray,
               indexes: list[rr.TimeColumn], kinds: dict[str, list[str]], hand: str = DEFAULT_HAND_MODEL) -> None:
     prefix = f"{source}_hand"
-    joint_names = hand_model(hand).joint_names
+    spec = hand_model(hand)
+    # Each URDF joint's angle series; a coupled joint (Shadow's J1) follows its master.
+    series = {name: angles[:, j] for j, name in enumerate(spec.joint_names)}
+    series.update({joint.name: ratio * angles[:, master] for joint, master, ratio in spec.coupled})
     tree = rr.urdf.UrdfTree.from_file_path(
         urdf_path(hand), entity_path_prefix=prefix, frame_prefix=f"{source}/",
         static_transform_entity_path=f"{prefix}/tf_static",
@@ -328,9 +331,8 @@ def _log_hand(rec: rr.RecordingStream, source: str, angles: np.ndarray, tips: np
     for joint in tree.joints():
         if joint.joint_type == "fixed":
             continue
-        j = joint_names.index(joint.name)
         # clamp=False: a simulated joint a hair past its limit is drawn where it really is.
-        columns = joint.compute_transform_columns(angles[:, j].tolist(), clamp=False)
+        columns = joint.compute_transform_columns(series[joint.name].tolist(), clamp=False)
         rec.send_columns(f"{prefix}/joint_transforms/{joint.name}", indexes=indexes, columns=columns)
     steps = len(tips)
     flat = np.asarray(tips, dtype=np.float32).reshape(steps * tips.shape[1], 3)

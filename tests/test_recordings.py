@@ -378,3 +378,29 @@ def test_view_names_the_damaged_recording_of_a_folder(recording: Path, tmp_path:
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and f"{tmp_path / 'b.rrd'}: not a readable Rerun recording" in err
     assert recordings.check_readable_recording(tmp_path / "a.rrd") == tmp_path / "a.rrd"
+
+
+@pytest.mark.parametrize("hand", ["human23", "shadow", "leap"])
+def test_every_hand_model_is_recorded_with_its_own_urdf(hand: str, tmp_path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    from sila_core.env import EnvConfig
+    from sila_core.model.hands import hand_model
+    from sila_core.sim import SimConfig
+
+    spec = hand_model(hand)
+    result = evaluate_retargeting(random_motion(1, hand=hand), steps=40,
+                                  env_config=EnvConfig(sim=SimConfig(hand_model=hand)))
+    path = recordings.write_evaluation_recording(result, tmp_path / "e.rrd", recordings.evaluation_metadata(result))
+    entities = recordings.recording_entities(path)
+    moving = [j for j in spec.joints if not j.fixed]
+    for joint in moving:  # every URDF joint is animated, a coupled one too
+        assert f"/simulated_hand/joint_transforms/{joint.name}" in entities, joint.name
+    for joint, master, ratio in spec.coupled[:1]:  # Shadow's J1 follows its J2
+        for chunk in RrdReader(str(path)).stream():
+            if chunk.entity_path == f"/simulated_hand/joint_transforms/{joint.name}" and not chunk.is_static:
+                batch = chunk.to_record_batch()
+                quats = np.array([r[0] for r in batch.column(batch.schema.names.index("Transform3D:quaternion")).to_pylist()])
+                break
+        angle = 2 * np.arctan2(np.linalg.norm(quats[:, :3], axis=1), quats[:, 3])
+        np.testing.assert_allclose(angle, np.abs(ratio * result.trace.sim_angles[:, master]), atol=1e-5)

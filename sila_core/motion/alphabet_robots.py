@@ -296,7 +296,7 @@ def verdict(hand: str, letter: str, angles: np.ndarray, m: dict, movement_miss_d
     if m["nearest_orientation"] != human.orientation:
         reasons.append(f"orientation: the palm {m['orientation_deg']:.0f} deg from human23's '{human.orientation}' "
                        f"({h23.ORIENTATIONS[human.orientation][1]}), nearest '{m['nearest_orientation']}'; {_range_text(hand)}")
-    if moves and m["movement_stroke_mm"] > MOVEMENT_TOLERANCE:
+    if moves and m.get("movement_stroke_mm", 0.0) > MOVEMENT_TOLERANCE:  # human23 draws its own strokes
         reasons.append(f"movement: the {human.movement.tracer} draws {letter} {m['movement_stroke_mm']:.0f} mm RMS "
                        f"from human23's stroke ({m['movement_extent_mm']:.0f} mm across) in the viewer's plane, "
                        f"more than {MOVEMENT_TOLERANCE:.0f} mm; {_range_text(hand)}")
