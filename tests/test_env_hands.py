@@ -90,8 +90,8 @@ def test_motions_round_trip_with_their_hand(tmp_path) -> None:  # noqa: ANN001
         ReferenceMotion("x", np.zeros((3, 15)), 0.1, hand_model="allegro")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_fast_presets_train_save_and_load_on_human23(algo: str, tmp_path) -> None:  # noqa: ANN001
+@pytest.mark.parametrize(("algo", "hand"), [("ppo", "human23"), ("sac", "human23"), ("ppo", "shadow"), ("sac", "leap")])
+def test_fast_presets_train_save_and_load_on_every_hand(algo: str, hand: str, tmp_path) -> None:  # noqa: ANN001
     from dataclasses import replace
 
     from sila_core.learning import TrainConfig, evaluate_policy, load_policy, train
@@ -102,17 +102,17 @@ def test_fast_presets_train_save_and_load_on_human23(algo: str, tmp_path) -> Non
     cfg = TrainConfig.from_preset(algo, "fast", seed=0, total_steps=128, eval_every=128, n_envs=1, env_workers=0,
                                   async_rollouts=False, overlap_updates=False, compiled_update=False,
                                   algo_params=small)
-    cfg = replace(cfg, env=replace(cfg.env, sim=replace(cfg.env.sim, hand_model="human23")))
-    motion = random_motion(7, hand="human23")
+    cfg = replace(cfg, env=replace(cfg.env, sim=replace(cfg.env.sim, hand_model=hand)))
+    motion = random_motion(7, hand=hand)
     train(cfg, motion, out_dir=tmp_path)
     controller = load_policy(tmp_path / "model.zip")
-    assert controller.env_config.sim.hand_model == "human23"
-    assert observation_layout(cfg.policy_features, "human23").split("/")[1] == "human23"
-    assert controller.model.observation_space.shape == (observation_size(cfg.policy_features, "human23"),)
-    assert controller.model.action_space.shape == (23,)
+    assert controller.env_config.sim.hand_model == hand
+    assert observation_layout(cfg.policy_features, hand).split("/")[1] == hand
+    assert controller.model.observation_space.shape == (observation_size(cfg.policy_features, hand),)
+    assert controller.model.action_space.shape == (hand_model(hand).num_joints,)
     score = evaluate_policy(tmp_path / "model.zip", motion, steps=200).total
     assert 0 < score <= 200
-    with pytest.raises(ConfigError, match="is for hand model 'paper15', expected one for 'human23'"):
+    with pytest.raises(ConfigError, match=f"is for hand model 'paper15', expected one for '{hand}'"):
         evaluate_policy(tmp_path / "model.zip", random_motion(7), steps=10)
 
 

@@ -65,7 +65,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         choices=HAND_MODELS,
         default=d.hand_model,
         help=f"the hand model the motion is for (default {d.hand_model}; human23 fits its wrist, forearm, "
-        "abduction and opposition, with the forearm assumed upright and the signer facing the camera)",
+        "abduction and opposition, with the forearm assumed upright and the signer facing the camera; "
+        "the robot hands shadow and leap take human23's fit, retargeted frame by frame)",
     )
     p.add_argument(
         "--read",
