@@ -46,7 +46,6 @@ import rerun.blueprint as rrb
 
 from sila_core.errors import SiLaError
 from sila_core.evaluation import EvaluationResult
-from sila_core.model.hand import FINGERS, JOINT_KINDS, JOINT_NAMES, NUM_JOINTS
 from sila_core.model.hands import DEFAULT_HAND_MODEL, hand_model, urdf_path
 from sila_core.util.io import check_output_file
 
@@ -589,6 +588,7 @@ def write_extraction_recording(
     normalized: bool | None = None,
     jpeg_quality: int = JPEG_QUALITY,
     texts: Mapping[str, str] | None = None,
+    hand: str = DEFAULT_HAND_MODEL,
 ) -> Path:
     """Write a video extraction as a Rerun recording at `path` and return the path.
 
@@ -599,7 +599,8 @@ def write_extraction_recording(
                      means normalised (scaled by the frame size).
     world_landmarks  (T, 21, 3) metres (MediaPipe's world landmarks: origin near the hand centre,
                      y down), NaN where none, or None.
-    raw_angles, smoothed_angles   (T, 15) radians in joint order (smoothed may be None).
+    raw_angles, smoothed_angles   (T, J) radians in the joint order of hand model `hand`
+                     (paper15's 15 by default; smoothed may be None).
     fps              the video's frame rate: the `video_time` timeline is frame / fps.
     texts            entity -> plain text, each logged as a static TextDocument (e.g. the
                      handshape read-out at "readout").
@@ -609,12 +610,13 @@ def write_extraction_recording(
     check_recording_path(path)
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise SiLaError(f"fps: {fps!r}, expected a positive number")
-    raw = _check_series("raw_angles", raw_angles, (NUM_JOINTS,), None)
+    joint_names = hand_model(hand).joint_names
+    raw = _check_series("raw_angles", raw_angles, (len(joint_names),), None)
     assert raw is not None
     count = raw.shape[0]
     if count == 0:
         raise SiLaError("raw_angles: no frames to record")
-    smooth = _check_series("smoothed_angles", smoothed_angles, (NUM_JOINTS,), count)
+    smooth = _check_series("smoothed_angles", smoothed_angles, (len(joint_names),), count)
     lm2d = _check_series("landmarks_2d", landmarks_2d, (NUM_LANDMARKS, 2), count)
     world = _check_series("world_landmarks", world_landmarks, (NUM_LANDMARKS, 3), count)
     assert lm2d is not None
@@ -639,7 +641,7 @@ def write_extraction_recording(
     meta = {"fps": float(fps), "frames": count, "video": bool(blobs), "normalized_landmarks": normalized,
             **(metadata or {})}
     name = f"extraction of {meta.get('video_path', meta.get('motion', path.stem))}"
-    with _atomic_recording(path, name, _extraction_blueprint()) as rec:
+    with _atomic_recording(path, name, _extraction_blueprint(hand)) as rec:
         _log_metadata(rec, f"SiLa extraction: {name}", meta)
         for entity, text in (texts or {}).items():
             rec.log(entity, rr.TextDocument(str(text)), static=True)
@@ -660,21 +662,22 @@ def write_extraction_recording(
             rec.log("world/skeleton", rr.LineStrips3D.from_fields(colors=[SMOOTHED_COLOR], radii=0.0012), static=True)
             rec.send_columns("world/skeleton", indexes=indexes,
                              columns=rr.LineStrips3D.columns(strips=strips).partition(strip_lengths))
-        for j, joint in enumerate(JOINT_NAMES):
-            finger, kind = joint.rsplit("_", 1)
+        for j, joint in enumerate(joint_names):
+            finger, kind = joint.split("_", 1)
+            k = _shade(hand, joint)
             for source, values, color in (("raw", raw, RAW_COLOR), ("smoothed", smooth, SMOOTHED_COLOR)):
                 if values is None:
                     continue
                 entity = f"angles/{finger}/{kind}/{source}"
-                shade = np.array(color) * (1.0 - 0.25 * JOINT_KINDS.index(kind)) + 255 * 0.25 * JOINT_KINDS.index(kind)
+                shade = np.array(color) * (1.0 - 0.25 * k) + 255 * 0.25 * k
                 _style(rec, entity, f"{finger} {kind.upper()} {source}", tuple(int(c) for c in shade))
                 _series(rec, entity, indexes, values[:, j])
     return path
 
 
-def _extraction_blueprint() -> rrb.Blueprint:
+def _extraction_blueprint(hand: str = DEFAULT_HAND_MODEL) -> rrb.Blueprint:
     per_finger = [
-        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/angles/{finger}") for finger in FINGERS
+        rrb.TimeSeriesView(name=f"{finger} angle (rad)", origin=f"/angles/{finger}") for finger in _joint_groups(hand)
     ]
     return rrb.Blueprint(
         rrb.Horizontal(

@@ -170,8 +170,7 @@ def test_config_refuses_what_human23_lacks() -> None:
 
 @pytest.mark.parametrize(
     ("extra", "message"),
-    [(["--record", "r.rrd"], "--record draws paper15's 15 angles"), (["--method", "vectors"], "fit only"),
-     (["--hand-model", "paper16"], "invalid choice")],
+    [(["--method", "vectors"], "fit only"), (["--hand-model", "paper16"], "invalid choice")],
 )
 def test_cli_hand_model_refusals(extra: list[str], message: str, tmp_path, capsys: pytest.CaptureFixture[str]) -> None:  # noqa: ANN001
     import cv2  # noqa: PLC0415

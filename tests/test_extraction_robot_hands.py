@@ -48,3 +48,18 @@ def test_a_robot_motion_is_the_human23_fit_retargeted_and_reads_its_letters(robo
     readout = json.loads(m.metadata["readout"])
     assert readout["hand_model"] == robot
     assert "".join(h["nearest"] for h in readout["held_shapes"]) == "".join(LETTERS)
+
+
+@pytest.mark.parametrize("robot", ["shadow", "leap"])
+def test_a_real_photo_becomes_a_robot_motion_that_opens_to_the_robots_rest(robot: str, shared_data) -> None:  # noqa: ANN001
+    from sila_core.extraction.pipeline import extract_images
+
+    photo = shared_data / "images" / "asl_digits" / "Examples" / "example_3.JPG"
+    result = extract_images(photo, ExtractionConfig(hand_model=robot))
+    m, spec = result.motion, hand_model(robot)
+    assert m.hand_model == robot and m.angles.shape[1] == spec.num_joints
+    wrist = [i for i, n in enumerate(spec.joint_names) if n.startswith(("forearm", "wrist"))]
+    rest = np.array(spec.default)
+    rest[wrist] = m.angles[len(m.angles) // 2, wrist]  # the shape's wrist, held from start to end
+    np.testing.assert_allclose(m.angles[0], rest, atol=1e-9)
+    assert json.loads(m.metadata["readout"])["hand_model"] == robot

@@ -291,6 +291,23 @@ def _check_landmark_rows(path: Path, lm2d: np.ndarray, width: int, height: int) 
     np.testing.assert_allclose(np.array(rows[0]), lm2d[0] * [width, height], rtol=1e-6)  # normalised -> pixels
 
 
+@pytest.mark.parametrize("hand", ["human23", "shadow"])
+def test_an_extraction_recording_plots_the_hand_models_own_joints(hand: str, tmp_path: Path) -> None:
+    from sila_core.model.hands import hand_model
+
+    names = hand_model(hand).joint_names
+    data = _synthetic_extraction()
+    data["raw_angles"] = np.random.default_rng(1).uniform(-0.3, 0.3, size=(12, len(names)))
+    data["smoothed_angles"] = 0.5 * data["raw_angles"]
+    path = recordings.write_extraction_recording(tmp_path / "e.rrd", metadata={}, hand=hand, **data)
+    series = recordings.read_scalar_series(path, timeline=recordings.FRAME_TIMELINE)
+    for j, joint in enumerate(names):
+        finger, kind = joint.split("_", 1)
+        np.testing.assert_array_equal(series[f"/angles/{finger}/{kind}/raw"][1], data["raw_angles"][:, j])
+    with pytest.raises(SiLaError, match=f"raw_angles: shape \\(12, {len(names)}\\)"):
+        recordings.write_extraction_recording(tmp_path / "x.rrd", metadata={}, **data)  # paper15's 15 expected
+
+
 def test_extraction_recording_checks_shapes(tmp_path: Path) -> None:
     data = _synthetic_extraction()
     data["smoothed_angles"] = data["smoothed_angles"][:-1]

@@ -29,7 +29,7 @@ from sila_core.extraction.pipeline import (
     readout_text,
 )
 from sila_core.extraction.smoothing import OneEuroConfig, TrimConfig
-from sila_core.model.hands import DEFAULT_HAND_MODEL, HAND_MODELS
+from sila_core.model.hands import HAND_MODELS
 from sila_core.motion.letters import StaticMotionTiming
 from sila_core.motion.readout import HeldShape, read_motion
 from sila_core.reader.readout import READERS, format_human_readout, human_readout_json, read_landmark_spans
@@ -171,6 +171,7 @@ def _write_recording(path: Path, result: ExtractionResult, writer: Any, readout:
         fps=fps,
         metadata={"video_path": str(result.source), "motion": result.motion.name, **result.motion.metadata},
         texts={"readout": readout},
+        hand=result.motion.hand_model,
     )
 
 
@@ -207,9 +208,6 @@ def run(args: argparse.Namespace) -> int:
     kind = input_kind(src)  # missing file / empty folder fail here, before anything else
     out = check_output_path(args.out, overwrite=args.overwrite, inputs=(src,))
     writer = None
-    if args.record is not None and args.hand_model != DEFAULT_HAND_MODEL:
-        raise ExtractionError(f"{args.record}: --record draws {DEFAULT_HAND_MODEL}'s 15 angles, not yet "
-                              f"--hand-model {args.hand_model}'s")
     if args.record is not None:
         writer = _recording_writer()
         if writer is None:

@@ -24,7 +24,7 @@ import numpy as np
 from sila_core.errors import ConfigError, ExtractionError
 from sila_core.extraction.angles import NUM_LANDMARKS, angles_from_landmarks
 from sila_core.extraction.fit import METHODS, FitConfig, fit_series
-from sila_core.extraction.fit_tree import CAMERA_TO_ROOT, WRIST_JOINTS, fit_tree_series
+from sila_core.extraction.fit_tree import CAMERA_TO_ROOT, fit_tree_series
 from sila_core.extraction.holds import HandSeries, choose_signing_hand
 from sila_core.extraction.mediapipe_hands import DetectorConfig, HandDetection, HandDetector
 from sila_core.extraction.smoothing import (
@@ -672,12 +672,12 @@ def extract_images(
     if config.hand_model == DEFAULT_HAND_MODEL:
         static = static_shape_motion(shape, path.stem, timing, source=str(path), metadata=metadata)
     else:
-        # Open: the fingers and thumb straight (0), the forearm and wrist as in the shape.
-        names = hand_model(config.hand_model).joint_names
-        wrist = [names.index(j) for j in WRIST_JOINTS]
-        open_hand = np.zeros(len(names))
+        # Open: the hand's rest pose (fingers and thumb straight), its forearm and wrist as in the shape.
+        spec = hand_model(config.hand_model)
+        wrist = [i for i, n in enumerate(spec.joint_names) if n.startswith(("forearm", "wrist"))]
+        open_hand = np.array(spec.default, dtype=np.float64)
         open_hand[wrist] = shape[wrist]
-        metadata["open_hand"] = "fingers and thumb at 0, forearm and wrist as in the shape"
+        metadata["open_hand"] = "the hand's rest pose, its forearm and wrist as in the shape"
         static = static_shape_motion(shape, path.stem, timing, open_hand, str(path), metadata, config.hand_model)
     motion = _with_readout(static, config)
     return ExtractionResult(
