@@ -302,16 +302,25 @@ def standoff_point(hand: str, transition: Transition, config: TransitionConfig =
     closes no contact (or goes through the open hand)."""
     if len(transition.moves) != 1:
         return None
-    move = transition.moves[0]
+    m = transition.moves[0]
+    return _standoff_point(hand, m.a.tobytes(), m.b.tobytes(), m.detour.tobytes(), m.detour.shape,
+                           config.standoff, config.margin, config.samples)
+
+
+@cache
+def _standoff_point(hand: str, a_bytes: bytes, b_bytes: bytes, detour_bytes: bytes, shape: tuple[int, int],
+                    standoff: float, margin: float, samples: int) -> float | None:
+    move = Move(np.frombuffer(a_bytes), np.frombuffer(b_bytes), np.frombuffer(detour_bytes).reshape(shape), 0.0, 0.0,
+                False)
     ck = _checker(hand)
     pairs = ck.model.pairs
     d_a, d_b = ck.model.distances(move.a, pairs), ck.model.distances(move.b, pairs)
-    closing = [pairs[k] for k in np.flatnonzero((d_b < config.margin) & (d_a > d_b + config.standoff))]
+    closing = [pairs[k] for k in np.flatnonzero((d_b < margin) & (d_a > d_b + standoff))]
     if not closing:
         return None
-    u = np.linspace(0.0, 1.0, 4 * config.samples + 2)
+    u = np.linspace(0.0, 1.0, 4 * samples + 2)
     d = np.array([ck.model.distances(q, tuple(closing)) for q in move.poses(u, ck.lower, ck.upper)]).min(axis=1)
-    near = np.flatnonzero(d < config.standoff)
+    near = np.flatnonzero(d < standoff)
     return float(u[max(0, near[0] - 1)]) if len(near) else None
 
 
