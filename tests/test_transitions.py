@@ -115,7 +115,10 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     assert [m[0] for m in moves] == ["open>K", "K>M", "M>open"]
     by = {name: (kind, overlap, clearance) for name, _, _, kind, overlap, clearance in moves}
     holds = json.loads(motion.metadata["letters"])
-    assert moves[1][1:3] == [pytest.approx(holds[0][2]), pytest.approx(holds[1][1])]  # K's hold end to M's start
+    approach = SpellingConfig().transitions.approach
+    # From K's hold end to M's hold start, or on into it where the move closes a contact.
+    assert moves[1][1] == pytest.approx(holds[0][2])
+    assert moves[1][2] in (pytest.approx(holds[1][1]), pytest.approx(holds[1][1] + approach * (holds[1][2] - holds[1][1])))
     assert by["K>M"][0] == "detour"
     assert float(motion.metadata["deepest_overlap_mm"]) <= 0.5  # the shapes' own contact tolerance
     with ContactModel("paper15") as model:

@@ -1,7 +1,8 @@
 """Words as reference motions: text -> a fingerspelled `ReferenceMotion`.
 
 Each character takes 1 / rate seconds: a minimum-jerk transition from the previous shape, then a
-hold of `hold_fraction` of the slot. The hand starts and ends open. A repeated letter is a brief
+hold of `hold_fraction` of the slot (a move that brings links into contact stops short of it and
+closes it early in the hold: `TransitionConfig.standoff`, `approach`). The hand starts and ends open. A repeated letter is a brief
 release toward the open hand and back within its transition; a space is one slot at the open hand.
 On a hand that can make them (`human23`, `shadow`), the movement letters J and Z move during their hold:
 the wrist (and forearm) pass through the letter's key poses, a minimum-jerk stroke each.
@@ -125,12 +126,14 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         rows = seg == k
         if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
             move = plan_transition(hand, pose_a, pose_b, config.transitions)
-            moves.append((next(label), move, t_a, t_b))
+            t_end = t_b
             held = k + 2 < len(keys) and not keys[k + 2][2] and np.array_equal(keys[k + 2][1], pose_b)
             if config.transitions.approach > 0 and held:
                 s_star = standoff_point(hand, move, config.transitions)
                 if s_star is not None:
-                    approaches.append((move, s_star, t_a, t_b, t_b + config.transitions.approach * (keys[k + 2][0] - t_b)))
+                    t_end = t_b + config.transitions.approach * (keys[k + 2][0] - t_b)
+                    approaches.append((move, s_star, t_a, t_b, t_end))
+            moves.append((next(label), move, t_a, t_end))
         else:
             if planned:
                 next(label)
@@ -157,8 +160,8 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         "letters": json.dumps([[h.char, round(h.start, 6), round(h.end, 6)] for h in holds]),
     }
     if moves:
-        # What the composer planned: each move, its start and end (s), whether it detours, its
-        # deepest overlap and its clearance (mm).
+        # What the composer planned: each move, its start and end (s; the end of its approach where
+        # it closes a contact), whether it detours, its deepest overlap and its clearance (mm).
         metadata["moves"] = json.dumps([[name, round(t_a, 6), round(t_b, 6), m.kind,
                                          round(1e3 * m.overlap, 4), round(1e3 * min(m.clearance, 1.0), 4)]
                                         for name, m, t_a, t_b in moves])
