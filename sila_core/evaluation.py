@@ -69,6 +69,7 @@ def evaluate(
     try:
         obs, _ = env.reset(seed=0, options={"start_time": 0.0})
         weights = config.reward.weights
+        lower, upper = np.array(env.sim.hand.lower), np.array(env.sim.hand.upper)  # the targets the PD takes
         rows: dict[str, list] = {k: [] for k in ("time", "phase", "ra", "sa", "rv", "sv", "tg", "rt", "st", "r", "pen")}
         values = {k: [] for k in TERMS}
         errors = {k: [] for k in TERMS}
@@ -84,7 +85,7 @@ def evaluate(
             rows["sa"].append(state.angles)
             rows["rv"].append(ref_vel)
             rows["sv"].append(state.velocities)
-            rows["tg"].append(np.clip(targets, 0.0, 2.0))
+            rows["tg"].append(np.clip(targets, lower, upper))
             rows["rt"].append(ref.tips.copy())
             rows["st"].append(state.fingertips)
             rows["r"].append(reward)

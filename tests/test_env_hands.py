@@ -128,3 +128,23 @@ def test_a_human23_recording_loads_that_hands_urdf_and_every_joint(tmp_path) -> 
     for joint in ("forearm_rot", "wrist_flex", "thumb_cmc_abd", "index_mcp_abd", "pinky_dip"):
         finger, kind = joint.split("_", 1)
         assert f"/joints/{finger}/{kind}/angle/simulated" in entities, joint
+
+
+def test_the_lookahead_keeps_its_targets_within_the_hands_own_limits() -> None:
+    # human23's joints go below 0 (spread, wrist, forearm): a paper15 clip to [0, 2] would cut
+    # every such target to 0.
+    from sila_core.control.lookahead import LookaheadController
+
+    spec = hand_model("human23")
+    motion = random_motion(3, hand="human23")
+    env = ImitationEnv(motion, EnvConfig(sim=SimConfig(hand_model="human23")))
+    obs, _ = env.reset(seed=0)
+    ctrl = LookaheadController()
+    negative = False
+    for _ in range(20):
+        targets = ctrl.targets(env, obs)
+        assert np.all(targets >= np.array(spec.lower)) and np.all(targets <= np.array(spec.upper))
+        negative |= bool(np.any(targets < -0.05))
+        obs, *_ = env.step_targets(targets)
+    assert negative
+    env.close()

@@ -34,6 +34,7 @@ class LookaheadController:
     def targets(self, env: ImitationEnv, observation: np.ndarray) -> np.ndarray:
         sim = env.sim
         goal = env.reference_target()
+        lower, upper = np.array(sim.hand.lower), np.array(sim.hand.upper)  # the hand's own joint limits
         snapshot, start = sim.save_state(), sim.time
 
         def next_angles(targets: np.ndarray) -> np.ndarray:
@@ -48,7 +49,7 @@ class LookaheadController:
             # Each joint's gain d(next angle)/d(target); the joints barely couple in one step.
             gain = np.maximum((next_angles(targets + self.probe) - reached) / self.probe, 1e-3)
             for _ in range(self.iterations):
-                targets = np.clip(targets + (goal - reached) / gain, 0.0, 2.0)
+                targets = np.clip(targets + (goal - reached) / gain, lower, upper)
                 reached = next_angles(targets)
         finally:
             sim.restore_state(snapshot, start, discard=True)
