@@ -115,10 +115,11 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     assert [m[0] for m in moves] == ["open>K", "K>M", "M>open"]
     by = {name: (kind, overlap, clearance) for name, _, _, kind, overlap, clearance in moves}
     holds = json.loads(motion.metadata["letters"])
-    approach = SpellingConfig().transitions.approach
+    tc = SpellingConfig().transitions
     # From K's hold end to M's hold start, or on into it where the move closes a contact.
     assert moves[1][1] == pytest.approx(holds[0][2])
-    assert moves[1][2] in (pytest.approx(holds[1][1]), pytest.approx(holds[1][1] + approach * (holds[1][2] - holds[1][1])))
+    into = min(tc.approach * (holds[1][2] - holds[1][1]), tc.approach_max_s)
+    assert moves[1][2] in (pytest.approx(holds[1][1]), pytest.approx(holds[1][1] + into))
     assert by["K>M"][0] == "detour"
     assert float(motion.metadata["deepest_overlap_mm"]) <= 0.5  # the shapes' own contact tolerance
     with ContactModel("paper15") as model:
@@ -141,7 +142,7 @@ def test_a_move_into_a_contact_stops_short_and_closes_it_early_in_the_hold() -> 
         assert model.distances(still.pose(o[1]), pair)[0] < tc.margin  # without it: in contact already
         deepest = max(model.deepest(q) for q in motion.angles)
     t = np.arange(len(motion.angles)) * motion.frame_duration
-    reached = (t > o[1] + tc.approach * (o[2] - o[1])) & (t <= o[2])
+    reached = (t > o[1] + min(tc.approach * (o[2] - o[1]), tc.approach_max_s)) & (t <= o[2])
     np.testing.assert_allclose(motion.angles[reached], np.tile(alphabet("paper15")["O"].angles, (reached.sum(), 1)),
                                atol=1e-12)
     # Only the timing changes: before B's hold ends and once O's shape is reached, the same frames.
@@ -167,7 +168,7 @@ def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.Mon
 
 def test_transition_config_is_validated() -> None:
     for bad in ({"margin": -1.0}, {"margin": float("nan")}, {"samples": 2}, {"check": "yes"}, {"approach": 1.0},
-                {"standoff": -1e-3}, {"approach": "slow"}):
+                {"standoff": -1e-3}, {"approach": "slow"}, {"approach_max_s": -0.1}):
         with pytest.raises(ConfigError, match="transitions"):
             replace(TransitionConfig(), **bad)
 

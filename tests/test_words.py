@@ -30,10 +30,11 @@ def test_a_word_starts_and_ends_open_and_holds_each_letter() -> None:
     np.testing.assert_allclose(m.angles[-1], OPEN)
     holds = letter_holds(m)
     assert [h.char for h in holds] == ["C", "A", "B"]
-    approached = SpellingConfig().transitions.approach
+    tc = SpellingConfig().transitions
     for k, h in enumerate(holds):
         assert h.start == pytest.approx(0.25 + k * 0.25 + 0.125) and h.end == pytest.approx(0.25 + (k + 1) * 0.25)
-        h_end = h.start + (approached + 1.0) / 2 * (h.end - h.start)  # after any approach to a contact
+        approached = h.start + min(tc.approach * (h.end - h.start), tc.approach_max_s)
+        h_end = (approached + h.end) / 2  # after any approach to a contact
         np.testing.assert_allclose(m.pose(h_end), ALPHABET[h.char].angles, atol=1e-9)
     # Without the approach each shape is held from the hold's start.
     still = compose("CAB", replace(cfg, transitions=TransitionConfig(approach=0.0)))

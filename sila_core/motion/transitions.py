@@ -66,6 +66,9 @@ class TransitionConfig:
     # then arrives slowly instead of overshooting into the contact (docs/presets.md).
     standoff: float = 3.0e-3
     approach: float = 0.9
+    # s: the approach lasts at most this (0.9 of the hold at 6 letters/s), so that a slower letter
+    # keeps most of its hold still: a word read by its stillness (`read`) finds every hold.
+    approach_max_s: float = 0.075
 
     def __post_init__(self) -> None:
         v = self.margin
@@ -75,7 +78,7 @@ class TransitionConfig:
             raise ConfigError(f"transitions.samples: {self.samples!r}, expected an integer in [4, 200]")
         if not isinstance(self.check, bool):
             raise ConfigError(f"transitions.check: {self.check!r}, expected true or false")
-        for name, high in (("standoff", 0.02), ("approach", 0.9)):
+        for name, high in (("standoff", 0.02), ("approach", 0.9), ("approach_max_s", 10.0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and 0 <= v <= high):
                 raise ConfigError(f"transitions.{name}: {v!r}, expected a number in [0, {high:g}]")

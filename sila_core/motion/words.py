@@ -131,7 +131,8 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
             if config.transitions.approach > 0 and held:
                 s_star = standoff_point(hand, move, config.transitions)
                 if s_star is not None:
-                    t_end = t_b + config.transitions.approach * (keys[k + 2][0] - t_b)
+                    tc = config.transitions
+                    t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
                     approaches.append((move, s_star, t_a, t_b, t_end))
             moves.append((next(label), move, t_a, t_end))
         else:
