@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,8 @@ SHAPES = {n: s for n, s in ALPHABET.items() if s.twin_of is None}
 # W's thumb would hold the pinky down; this hand's thumb has no opposition axis, so its distal
 # segment reaches no nearer than about 6 mm to the pinky's; the shape stays as designed, 7.6 mm apart.
 UNREACHABLE_MM = {"W": 8.0}
-AUTHORS = Path(__file__).resolve().parents[2] / "shared" / "data" / "deepmimic_motions"
+# As tests/conftest.py finds the shared data: SILA_SHARED_DATA, else ../shared/data.
+AUTHORS = Path(os.environ.get("SILA_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared" / "data")) / "deepmimic_motions"
 # K before the projection: the thumb tip placed inside the middle fingertip, 9 mm deep.
 K_OVERLAPPING = np.array([0.4, 0.8, 0.95, 0, 0, 0, 1.6, 0.45, 0.2, 1.5, 1.7, 0.9, 1.5, 1.7, 0.9])
 
