@@ -406,7 +406,7 @@ def fit_movement(robot: str, letter: str, held: np.ndarray) -> tuple[RobotMoveme
     fits = [least_squares(residuals, np.tile(x0, k), bounds=(np.tile(lo, k), np.tile(hi, k)))
             for x0 in (np.clip(np.zeros(j), lo, hi), (lo + hi) / 2)]
     x = min(fits, key=lambda f: f.cost).x.reshape(k, j)
-    x = np.clip(np.round(x / ROUND) * ROUND, np.ceil(lo / ROUND - 1e-9) * ROUND, np.floor(hi / ROUND + 1e-9) * ROUND)
+    x = _round_within(x, lo, hi)
     start = keys_of(x.ravel())[0]
     movement = RobotMovement(mv.shape, joints, x[1:], mv.tracer, mv.description)
     drawn = _stroke(robot, key_path(movement.key_poses(start), frames), mv.tracer)
