@@ -58,7 +58,7 @@ def test_a_real_photo_becomes_a_robot_motion_that_opens_to_the_robots_rest(robot
     result = extract_images(photo, ExtractionConfig(hand_model=robot))
     m, spec = result.motion, hand_model(robot)
     assert m.hand_model == robot and m.angles.shape[1] == spec.num_joints
-    wrist = [i for i, n in enumerate(spec.joint_names) if n.startswith(("forearm", "wrist"))]
+    wrist = list(spec.wrist_joints)
     rest = np.array(spec.default)
     rest[wrist] = m.angles[len(m.angles) // 2, wrist]  # the shape's wrist, held from start to end
     np.testing.assert_allclose(m.angles[0], rest, atol=1e-9)

@@ -256,3 +256,10 @@ def test_the_c_and_python_control_paths_drive_coupled_joints_alike() -> None:
     finally:
         a.close()
         b.close()
+
+
+def test_each_hand_names_its_wrist_joints() -> None:
+    assert hand_model("paper15").wrist_joints == () and hand_model("leap").wrist_joints == ()
+    for name, wrist in (("human23", ("forearm_rot", "wrist_flex", "wrist_dev")), ("shadow", ("wrist_j2", "wrist_j1"))):
+        spec = hand_model(name)
+        assert tuple(spec.joint_names[i] for i in spec.wrist_joints) == wrist

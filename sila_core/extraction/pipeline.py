@@ -674,7 +674,7 @@ def extract_images(
     else:
         # Open: the hand's rest pose (fingers and thumb straight), its forearm and wrist as in the shape.
         spec = hand_model(config.hand_model)
-        wrist = [i for i, n in enumerate(spec.joint_names) if n.startswith(("forearm", "wrist"))]
+        wrist = list(spec.wrist_joints)
         open_hand = np.array(spec.default, dtype=np.float64)
         open_hand[wrist] = shape[wrist]
         metadata["open_hand"] = "the hand's rest pose, its forearm and wrist as in the shape"

@@ -196,6 +196,11 @@ class HandSpec:
         return len(self.actuated)
 
     @property
+    def wrist_joints(self) -> tuple[int, ...]:
+        """Indices in the joint vector of the wrist and forearm joints (none on a fixed palm)."""
+        return tuple(i for i, n in enumerate(self.joint_names) if n.startswith(("wrist", "forearm")))
+
+    @property
     def lower(self) -> tuple[float, ...]:
         return tuple(j.lower for j in self.actuated)
 

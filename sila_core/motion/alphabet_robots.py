@@ -220,7 +220,7 @@ def _extended(hand: str, finger: str, points: np.ndarray) -> bool:
 
 def _range_text(hand: str) -> str:
     spec = hand_model(hand)
-    wrist = [j for j in spec.actuated if j.name.startswith(("wrist", "forearm"))]
+    wrist = [spec.actuated[i] for i in spec.wrist_joints]
     if not wrist:
         return "the robot has no wrist or forearm joint"
     ranges = ", ".join(f"{j.name} {math.degrees(j.lower):.0f} to {math.degrees(j.upper):.0f} deg" for j in wrist)
@@ -362,11 +362,6 @@ def movement_miss_deg(robot: str, letter: str, retargeter: Retargeter) -> float:
     return max(_angle_deg(h23.palm_rotation(a), palm_rotation(robot, b)) for a, b in zip(path, robot_path, strict=True))
 
 
-def wrist_joints(robot: str) -> tuple[int, ...]:
-    """Indices of the robot's wrist and forearm joints (none on LEAP)."""
-    return tuple(i for i, n in enumerate(hand_model(robot).joint_names) if n.startswith(("wrist", "forearm")))
-
-
 def _stroke(hand: str, path: np.ndarray, tracer: str) -> np.ndarray:
     """(F, 3) the tracer's tip along `path`, from where it starts, in the root frame, human23's size."""
     kin = _kin(hand)
@@ -382,7 +377,7 @@ def fit_movement(robot: str, letter: str, held: np.ndarray) -> tuple[RobotMoveme
     tracing fingertip best matches human23's, the fingers held at `held`; the movement, the start
     pose and what was measured (the stroke's RMS in the viewer's plane, human23's extent, mm).
     None on a robot without a wrist."""
-    joints = wrist_joints(robot)
+    joints = hand_model(robot).wrist_joints
     if not joints:
         return None
     human = h23.ALPHABET[letter]
