@@ -44,7 +44,7 @@ import numpy as np
 
 from sila_core.errors import ConfigError
 from sila_core.model.hands import hand_model
-from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, key_path, lookup  # noqa: F401 (TIP_NAMES: the tracers' names)
+from sila_core.motion.handshapes import ASL_SOURCE, TIP_NAMES, key_path, key_poses, lookup  # noqa: F401 (TIP_NAMES: the tracers' names)
 
 HAND = "human23"
 JOINT_NAMES: tuple[str, ...] = hand_model(HAND).joint_names
@@ -105,9 +105,7 @@ class Movement:
 
     def key_poses(self, angles: np.ndarray) -> np.ndarray:
         """(K + 1, 23): the held pose `angles`, then each waypoint's, the hand held as it is."""
-        keys = np.repeat(np.asarray(angles, dtype=np.float64)[None], len(self.waypoints) + 1, axis=0)
-        keys[1:, :3] = self.waypoints
-        return keys
+        return key_poses(angles, hand_model(HAND).wrist_joints, self.waypoints)
 
 
 MOVEMENTS: dict[str, Movement] = {

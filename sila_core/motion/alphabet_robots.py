@@ -64,7 +64,7 @@ from sila_core.model.kinematics import HandKinematics
 from sila_core.model.retarget import RetargetConfig, Retargeter
 from sila_core.model.spec import FINGERS, LANDMARK_NAMES
 from sila_core.motion import alphabet_human23 as h23
-from sila_core.motion.handshapes import ASL_SOURCE, key_path, lookup
+from sila_core.motion.handshapes import ASL_SOURCE, key_path, key_poses, lookup
 
 ROBOTS = ("shadow", "leap")
 SOURCE = h23.HAND
@@ -114,9 +114,7 @@ class RobotMovement:
 
     def key_poses(self, angles: np.ndarray) -> np.ndarray:
         """(K + 1, n): the held pose `angles`, then each waypoint's, the hand held as it is."""
-        keys = np.repeat(np.asarray(angles, dtype=np.float64)[None], len(self.waypoints) + 1, axis=0)
-        keys[1:, list(self.joints)] = self.waypoints
-        return keys
+        return key_poses(angles, self.joints, self.waypoints)
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,14 @@ def min_jerk(u: np.ndarray) -> np.ndarray:
     return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
 
 
+def key_poses(angles: np.ndarray, joints: tuple[int, ...], waypoints) -> np.ndarray:  # noqa: ANN001 ((K, len(joints)) radians)
+    """(K + 1, n) key poses of a movement letter: the held pose `angles`, then the same pose with
+    `joints` (its wrist's) at each of `waypoints`."""
+    keys = np.repeat(np.asarray(angles, dtype=np.float64)[None], len(waypoints) + 1, axis=0)
+    keys[1:, list(joints)] = waypoints
+    return keys
+
+
 def key_path(keys: np.ndarray, frames: int) -> np.ndarray:
     """(frames, n) poses through (K, n) key poses, a minimum-jerk stroke per segment, equal times:
     how a movement letter moves during its hold (the word composer moves between the same keys)."""
