@@ -426,7 +426,7 @@ def motion_from_detections(
         raise _rate_error(path, detected, n, "frames", config.min_detection_rate, config.hand)
     if config.method == "fit":
         image_xy = track.image_landmarks[..., :2] * np.array([aspect, 1.0])
-        fitted = _fit(track.world_landmarks, image_xy, track.right, config, sequential=True)
+        fitted = _fit(track.world_landmarks, image_xy, track.right, config.hand_model, config.fit, sequential=True)
         track = dataclasses.replace(track, raw_angles=fitted)
     filled, valid = fill_gaps(track.raw_angles, track.detected, int(round(config.max_gap_s * fps)))
     start, stop = longest_valid_run(valid)
@@ -519,14 +519,14 @@ def _retarget(model: str, human: np.ndarray) -> np.ndarray:
     return Retargeter(RetargetConfig(robot=model, source=RETARGET_SOURCE)).motion(human)
 
 
-def _fit(world: np.ndarray, image_xy: np.ndarray, right: bool, config: ExtractionConfig, sequential: bool) -> np.ndarray:
-    """(T, n) fitted angles of the configured hand model."""
-    if config.hand_model == DEFAULT_HAND_MODEL:
-        return fit_series(world, image_xy, right, config.fit, sequential=sequential)
-    if retargeted(config.hand_model):
-        human = fit_tree_series(RETARGET_SOURCE, world, image_xy, right, config.fit, sequential=sequential).angles
-        return _retarget(config.hand_model, human)
-    return fit_tree_series(config.hand_model, world, image_xy, right, config.fit, sequential=sequential).angles
+def _fit(world: np.ndarray, image_xy: np.ndarray, right: bool, model: str, fit: FitConfig, sequential: bool) -> np.ndarray:
+    """(T, n) fitted angles of hand model `model`."""
+    if model == DEFAULT_HAND_MODEL:
+        return fit_series(world, image_xy, right, fit, sequential=sequential)
+    if retargeted(model):
+        human = fit_tree_series(RETARGET_SOURCE, world, image_xy, right, fit, sequential=sequential).angles
+        return _retarget(model, human)
+    return fit_tree_series(model, world, image_xy, right, fit, sequential=sequential).angles
 
 
 def _clip(angles: np.ndarray, model: str) -> np.ndarray:
@@ -583,11 +583,7 @@ def detection_angles(
     if method == "vectors":
         return angles_from_landmarks(d.world_landmarks, right=d.right_geometry)
     xy = d.image_landmarks[None, :, :2] * np.array([d.image_aspect, 1.0])
-    if hand_model != DEFAULT_HAND_MODEL:
-        fitted = RETARGET_SOURCE if retargeted(hand_model) else hand_model
-        angles = fit_tree_series(fitted, d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False).angles
-        return (_retarget(hand_model, angles) if retargeted(hand_model) else angles)[0]
-    return fit_series(d.world_landmarks[None], xy, d.right_geometry, fit, sequential=False)[0]
+    return _fit(d.world_landmarks[None], xy, d.right_geometry, hand_model, fit, sequential=False)[0]
 
 
 def image_angles(
