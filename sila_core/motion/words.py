@@ -119,21 +119,20 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
     lower, upper = np.array(spec.lower), np.array(spec.upper)
     frames = np.empty((n, len(open_hand)))
-    moves: list[tuple[str, Move, float, float]] = []
+    moves: list[tuple[str, Transition, float, float]] = []
     label = iter(labels)
     approaches: list[tuple[Transition, float, float, float, float]] = []
+    tc = config.transitions
     for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
         rows = seg == k
-        if planned and config.transitions.check and not np.array_equal(pose_a, pose_b):
-            move = plan_transition(hand, pose_a, pose_b, config.transitions)
+        if planned and tc.check and not np.array_equal(pose_a, pose_b):
+            move = plan_transition(hand, pose_a, pose_b, tc)
             t_end = t_b
             held = k + 2 < len(keys) and not keys[k + 2][2] and np.array_equal(keys[k + 2][1], pose_b)
-            if config.transitions.approach > 0 and held:
-                s_star = standoff_point(hand, move, config.transitions)
-                if s_star is not None:
-                    tc = config.transitions
-                    t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
-                    approaches.append((move, s_star, t_a, t_b, t_end))
+            s_star = standoff_point(hand, move, tc) if tc.approach > 0 and held else None
+            if s_star is not None:
+                t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
+                approaches.append((move, s_star, t_a, t_b, t_end))
             moves.append((next(label), move, t_a, t_end))
         else:
             if planned:
@@ -149,7 +148,7 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
         raise ConfigError(
             f"text {shown(text)}: found no move from {name.replace('>', ' to ')} that keeps the hand clear of itself "
             f"(overlap {1e3 * worst.overlap:.2f} mm, clearance {1e3 * worst.clearance:.2f} mm; expected no overlap and "
-            f"{1e3 * config.transitions.margin:g} mm between links not in contact)"
+            f"{1e3 * tc.margin:g} mm between links not in contact)"
         )
     # Convex combinations of in-range poses (detours are clipped to the limits); the clip only
     # removes float rounding at the limits.
