@@ -13,6 +13,7 @@ from sila_core.errors import ConfigError
 from sila_core.extraction.fit import METHODS
 from sila_core.extraction.pipeline import ExtractionConfig, detect_images, detection_angles, image_files
 from sila_core.model.hand import JOINT_LOWER, JOINT_UPPER
+from sila_core.model.hands import hand_model as hand_model_spec
 from sila_core.motion import ReferenceMotion, load_motion
 from sila_core.motion.alphabet import ALPHABET, CLASSES
 from sila_core.motion.letters import HANDSHAPES, LETTERS, letter_motion
@@ -225,3 +226,38 @@ def test_the_authors_letters_read_as_themselves(authors_motion_dir: Path) -> Non
     print("\nauthors' letters:" + "\n".join(lines))
     # Measured: A-F read right, F only just (0.290, C 0.298: their F's circle is open).
     assert right >= 5
+
+
+def test_a_hand_with_a_wrist_reads_the_handshape_apart_from_a_lean_of_the_whole_hand() -> None:
+    from sila_core.motion.alphabet import alphabet
+    from sila_core.motion.alphabet_human23 import orientation_difference_deg, shape_distance_mm
+    from sila_core.motion.readout import ORIENTATION_MM_PER_DEG
+
+    table = alphabet("human23")
+    config = ReadoutConfig(distance="fingertips", hand_model="human23")
+    wrist = list(hand_model_spec("human23").wrist_joints)
+    upright = [n for n in config.library if table[n].orientation == "up" and table[n].movement is None]
+    leaned = np.array([table[n].angles for n in upright])
+    # The lean real signers' photos show (forearm -0.37, flexion 0.16, deviation -0.13 rad): through
+    # the elbow's frame it moves the fingertips more than some handshapes differ.
+    leaned[:, wrist] = (-0.37, 0.16, -0.13)
+    assert [r.nearest for r in classify(leaned, config)] == upright
+    # The distance is the handshape's and the orientation's, each as the alphabet measures it.
+    g, q = table["G"].angles, table["Q"].angles
+    d = distances(q, config)[list(config.library).index("G")]
+    expected = np.hypot(shape_distance_mm(q, g), ORIENTATION_MM_PER_DEG * orientation_difference_deg(q, g))
+    assert d == pytest.approx(expected, rel=1e-9)
+    assert [r.nearest for r in classify(np.array([g, q]), config)] == ["G", "Q"]
+
+
+def test_on_a_hand_without_a_wrist_the_fingertip_distance_is_the_handshape_alone() -> None:
+    from sila_core.motion.alphabet import alphabet
+
+    config = ReadoutConfig(distance="fingertips", hand_model="leap")
+    table = alphabet("leap")
+    a, b = (table[n].angles for n in config.library[:2])
+    from sila_core.model.kinematics import HandKinematics
+
+    kin = HandKinematics(hand="leap")
+    rms = 1000.0 * np.sqrt(((kin.fingertips(a) - kin.fingertips(b)) ** 2).sum(axis=1).mean())
+    assert distances(a, config)[1] == pytest.approx(rms, rel=1e-9)

@@ -22,10 +22,15 @@ Two distances (`ReadoutConfig.distance`):
 Neither needs MediaPipe: the spelling legibility reads the simulated hand with this module.
 
 On another hand than `paper15` (`ReadoutConfig.hand_model`), the library is that hand's alphabet
-(`sila_core.motion.alphabet.alphabet`), read by "fingertips" in the hand's root frame (the elbow
-on `human23`): where the fingertips are, so that the palm's orientation counts with the
-handshape (G against Q). A movement letter's template is its path's last quarter, as a hold is
-read over its last quarter.
+(`sila_core.motion.alphabet.alphabet`), read by "fingertips". On a hand with a wrist the distance
+has two parts, the handshape and the palm's orientation, kept apart: the fingertips' RMS in the
+palm frame (mm) and the angle between the two palms' rotations in the hand's root frame (the
+elbow on `human23`), as sqrt(shape^2 + (ORIENTATION_MM_PER_DEG * angle)^2). A lean of the whole
+hand, which real signers' wrists show, then adds the same to every class held the same way and
+leaves their order alone; it decides between classes of one handshape held differently (G
+against Q). Through the root frame instead, 0.1 rad at the wrist moves the fingertips about
+19 mm, more than some handshapes differ. A movement letter's template is its path's last
+quarter, as a hold is read over its last quarter.
 """
 
 from __future__ import annotations
@@ -67,6 +72,9 @@ READOUT_WEIGHTS.setflags(write=False)
 MIN_DEVIATION_RAD = 0.05
 # Consecutive holds this close (frames) that read as the same shape are one held shape.
 MERGE_GAP_FRAMES = 2
+# The alphabet tells classes apart by 20 mm of fingertip RMS or by 45 degrees of palm
+# orientation (tests/test_alphabet_human23.py), so the read-out weighs one as much as the other.
+ORIENTATION_MM_PER_DEG = 20.0 / 45.0
 
 
 def calibrate_weights(readings: np.ndarray, truths: np.ndarray) -> np.ndarray:
@@ -139,33 +147,56 @@ def _kinematics(hand: str = DEFAULT_HAND_MODEL) -> HandKinematics:
     return HandKinematics(hand=hand)
 
 
-def _fingertips(angles: np.ndarray, hand: str = DEFAULT_HAND_MODEL) -> np.ndarray:
-    """(..., 5, 3) fingertip positions (m) of (..., n) angles."""
+def _palm_frame(angles: np.ndarray, hand: str = DEFAULT_HAND_MODEL) -> tuple[np.ndarray, np.ndarray]:
+    """(..., 5, 3) fingertip positions (m) in the palm frame and (..., 3, 3) the palm's rotation in
+    the root frame, of (..., n) angles (the root is the palm on a hand without a wrist)."""
     kin = _kinematics(hand)
     flat = np.asarray(angles, dtype=np.float64).reshape(-1, kin.hand.num_joints)
-    tips = np.array([kin.fingertips(a) for a in flat])
-    return tips.reshape(*np.shape(angles)[:-1], 5, 3)
+    tips, rots = [], []
+    for a in flat:
+        rot, origin = kin.frame(a, "palm")
+        tips.append((kin.fingertips(a) - origin) @ rot)
+        rots.append(rot)
+    lead = np.shape(angles)[:-1]
+    return np.array(tips).reshape(*lead, 5, 3), np.array(rots).reshape(*lead, 3, 3)
+
+
+def _mean_rotation(rots: np.ndarray) -> np.ndarray:
+    """The rotation nearest the mean of (N, 3, 3) rotations (the chordal mean)."""
+    u, _, vt = np.linalg.svd(rots.mean(axis=0))
+    return u @ np.diag([1.0, 1.0, np.linalg.det(u @ vt)]) @ vt
 
 
 @cache
-def _library_tips(library: tuple[str, ...], hand: str = DEFAULT_HAND_MODEL) -> np.ndarray:
+def _library_frames(library: tuple[str, ...], hand: str = DEFAULT_HAND_MODEL) -> tuple[np.ndarray, np.ndarray]:
     table = alphabet(hand)
-    out = []
+    tips, rots = [], []
     for n in library:
         if getattr(table[n], "movement", None) is None:
-            out.append(_fingertips(table[n].angles, hand))
+            t, r = _palm_frame(table[n].angles, hand)
         else:  # a movement letter: its path's last quarter, as a hold's last quarter is read
             path = key_path(table[n].movement.key_poses(table[n].angles), 60)
-            out.append(_fingertips(path[-15:], hand).mean(axis=0))
-    return np.array(out)
+            t, r = _palm_frame(path[-15:], hand)
+            t, r = t.mean(axis=0), _mean_rotation(r)
+        tips.append(t)
+        rots.append(r)
+    return np.array(tips), np.array(rots)
 
 
 def distances(angles: np.ndarray, config: ReadoutConfig = ReadoutConfig()) -> np.ndarray:
     """(..., K) distance from (..., n) angles to each class of the library, in `config.unit`."""
     a = np.asarray(angles, dtype=np.float64)
     if config.distance == "fingertips":
-        diff = _fingertips(a, config.hand_model)[..., None, :, :] - _library_tips(config.library, config.hand_model)
-        return 1000.0 * np.sqrt((diff**2).sum(axis=-1).mean(axis=-1))
+        tips, rots = _palm_frame(a, config.hand_model)
+        lib_tips, lib_rots = _library_frames(config.library, config.hand_model)
+        diff = tips[..., None, :, :] - lib_tips
+        shape = 1000.0 * np.sqrt((diff**2).sum(axis=-1).mean(axis=-1))
+        if not _kinematics(config.hand_model).hand.wrist_joints:
+            return shape
+        # trace(R_a^T R_k) = sum of the elementwise product; the angle of the rotation between them.
+        cos = (np.einsum("...ij,kij->...k", rots, lib_rots) - 1.0) / 2.0
+        turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        return np.sqrt(shape**2 + (ORIENTATION_MM_PER_DEG * turn) ** 2)
     lib = np.array([ALPHABET[n].angles for n in config.library])
     w = np.asarray(config.weights) / np.sum(config.weights)
     return np.sum(np.abs(a[..., None, :] - lib) * w, axis=-1)
@@ -256,7 +287,10 @@ def format_readout(name: str, held: Sequence[HeldShape], config: ReadoutConfig =
 def _described(config: ReadoutConfig) -> str:
     if config.hand_model == DEFAULT_HAND_MODEL:
         return _DESCRIBED[config.distance]
-    return f"RMS fingertip position difference, {config.hand_model}'s root frame (mm)"
+    if not _kinematics(config.hand_model).hand.wrist_joints:
+        return _DESCRIBED["fingertips"]
+    return (f"RMS fingertip position difference, palm frame (mm), with {ORIENTATION_MM_PER_DEG:.2f} mm per "
+            "degree between the palms' orientations")
 
 
 def _twins(name: str, config: ReadoutConfig) -> str:
