@@ -50,6 +50,35 @@ def test_choosing_targets_leaves_the_simulation_untouched() -> None:
         env.close()
 
 
+@pytest.mark.parametrize("held", [None, -np.inf])
+def test_a_joint_held_by_a_contact_keeps_the_reference_as_its_target(held: float | None,
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    # Measured on ACCEPT at 2 letters/s: 0.01 mm deep with the held joints left alone, 6.6 mm when
+    # every joint takes the Newton step (-inf: none is held), whose target then jumps toward a
+    # limit wherever the contact stops the joint.
+    import sila_core.control.lookahead as lookahead
+    from sila_core.control import make_controller
+    from sila_core.legibility import SPELLING_READOUT, spell_score
+    from sila_core.motion.words import SpellingConfig, compose
+
+    if held is not None:
+        monkeypatch.setattr(lookahead, "HELD", held)
+    controller, config = make_controller("lookahead")
+    result = spell_score(controller, compose("ACCEPT", SpellingConfig(rate=2.0)), config, SPELLING_READOUT)
+    deepest_mm = 1e3 * float(result.evaluation.trace.penetration.max())
+    assert (deepest_mm <= 1.0) == (held is None), deepest_mm
+
+
+def test_the_free_response_is_measured_out_of_contact_on_every_hand() -> None:
+    from sila_core.control.lookahead import free_response
+    from sila_core.model.hands import HAND_MODELS, hand_model
+
+    for hand in HAND_MODELS:
+        gain = free_response(SimConfig(hand_model=hand), 0.05)
+        # Measured: 0.15-0.24 of a target change in one step at the authors' gains, every joint.
+        assert gain.shape == (hand_model(hand).num_joints,) and np.all(gain > 0.1), (hand, gain)
+
+
 def test_same_motion_same_score() -> None:
     motion = random_motion(2)
     assert evaluate_lookahead(motion, 200).total == evaluate_lookahead(motion, 200).total
