@@ -134,6 +134,8 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
                 t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
                 approaches.append((move, s_star, t_a, t_b, t_end))
             moves.append((next(label), move, t_a, t_end))
+            if s_star is not None:
+                continue  # its frames, and the hold's first ones, are written after that hold's
         else:
             if planned:
                 next(label)
