@@ -105,7 +105,7 @@ def test_straight_moves_are_the_composer_s_straight_moves_bit_for_bit() -> None:
     planned = compose("LY", SpellingConfig(rate=4.0))
     unplanned = compose("LY", SpellingConfig(rate=4.0, transitions=TransitionConfig(check=False)))
     moves = json.loads(planned.metadata["moves"])
-    assert all(kind == "straight" for _, _, _, kind, _, _ in moves), moves
+    assert all(kind == "straight" for _, _, _, kind, _, _, _ in moves), moves
     assert np.array_equal(planned.angles, unplanned.angles)
 
 
@@ -113,7 +113,7 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     motion = compose("KM", SpellingConfig(rate=8.0))
     moves = json.loads(motion.metadata["moves"])
     assert [m[0] for m in moves] == ["open>K", "K>M", "M>open"]
-    by = {name: (kind, overlap, clearance) for name, _, _, kind, overlap, clearance in moves}
+    by = {name: (kind, overlap, clearance) for name, _, _, kind, overlap, clearance, _ in moves}
     holds = json.loads(motion.metadata["letters"])
     tc = SpellingConfig().transitions
     # From K's hold end to M's hold start, or on into it where the move closes a contact.
@@ -125,6 +125,27 @@ def test_the_composed_motion_reports_its_moves_and_their_depth() -> None:
     with ContactModel("paper15") as model:
         deepest = max(model.deepest(q) for q in motion.angles[::2])
     assert 1e3 * deepest <= float(motion.metadata["deepest_overlap_mm"]) + 0.1
+
+
+@pytest.mark.parametrize("follow", [True, False])
+def test_a_move_the_plain_pd_presses_through_is_planned_again_wider(follow: bool) -> None:
+    # CLIMB at 4 letters/s: following M>B at the 2 mm margin, the retargeted hand (contact on)
+    # took the thumb out from under the fingers through the ring finger, 1.74 mm deep.
+    from sila_core.control import make_controller
+    from sila_core.legibility import SPELLING_READOUT, spell_score
+
+    tc = TransitionConfig() if follow else replace(TransitionConfig(), follow_margins=())
+    motion = compose("CLIMB", SpellingConfig(rate=4.0, transitions=tc))
+    margins = {m[0]: m[6] for m in json.loads(motion.metadata["moves"])}
+    controller, config = make_controller("retargeting")
+    deepest_mm = 1e3 * float(spell_score(controller, motion, config, SPELLING_READOUT).evaluation.trace.penetration.max())
+    if follow:
+        assert margins["M>B"] == pytest.approx(1e3 * tc.follow_margins[0])
+        assert deepest_mm <= 1e3 * tc.follow_tolerance, margins
+    else:
+        assert set(margins.values()) == {1e3 * tc.margin}
+        assert deepest_mm > 1.0
+    assert {n: v for n, v in margins.items() if n != "M>B"} == {n: 1e3 * tc.margin for n in margins if n != "M>B"}
 
 
 def test_a_move_into_a_contact_stops_short_and_closes_it_early_in_the_hold() -> None:
@@ -168,7 +189,9 @@ def test_a_move_that_cannot_clear_is_refused_in_one_line(monkeypatch: pytest.Mon
 
 def test_transition_config_is_validated() -> None:
     for bad in ({"margin": -1.0}, {"margin": float("nan")}, {"samples": 2}, {"check": "yes"}, {"approach": 1.0},
-                {"standoff": -1e-3}, {"approach": "slow"}, {"approach_max_s": -0.1}):
+                {"standoff": -1e-3}, {"approach": "slow"}, {"approach_max_s": -0.1}, {"follow_margins": [4e-3]},
+                {"follow_margins": (6e-3, 4e-3)}, {"follow_margins": (1e-3,)}, {"follow_margins": (0.5,)},
+                {"follow_tolerance": -1e-3}):
         with pytest.raises(ConfigError, match="transitions"):
             replace(TransitionConfig(), **bad)
 

@@ -23,7 +23,9 @@ A move clears when, at every sample along it, by the simulator's own collision s
 The margin is for the PD's lag. The simulated hand follows the reference tens of milliseconds
 late, and not equally on every joint (a finger curling 1.7 rad saturates its motor while the thumb
 does not), so it leaves the reference's path by up to a few millimetres at 8 letters/s. A path that
-only just clears would be entered by the hand that follows it.
+only just clears would be entered by the hand that follows it. Where it still is, the word composer
+plans that move again with a wider margin (`TransitionConfig.follow_margins`,
+`sila_core.motion.words`): it follows each word with the PD alone and watches the contacts.
 """
 
 from __future__ import annotations
@@ -69,6 +71,11 @@ class TransitionConfig:
     # s: the approach lasts at most this (0.9 of the hold at 6 letters/s), so that a slower letter
     # keeps most of its hold still: a word read by its stillness (`read`) finds every hold.
     approach_max_s: float = 0.075
+    # m: a move during or after which the plain PD following the word (retargeting: its target the
+    # reference; contact on) presses deeper than `follow_tolerance` into the hand is planned again
+    # with the next of these margins (docs/presets.md); () keeps every move at `margin`.
+    follow_margins: tuple[float, ...] = (4.0e-3, 6.0e-3)
+    follow_tolerance: float = 0.5e-3
 
     def __post_init__(self) -> None:
         v = self.margin
@@ -78,7 +85,11 @@ class TransitionConfig:
             raise ConfigError(f"transitions.samples: {self.samples!r}, expected an integer in [4, 200]")
         if not isinstance(self.check, bool):
             raise ConfigError(f"transitions.check: {self.check!r}, expected true or false")
-        for name, high in (("standoff", 0.02), ("approach", 0.9), ("approach_max_s", 10.0)):
+        fm = self.follow_margins
+        if (not isinstance(fm, tuple) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in fm)
+                or not all(self.margin < v <= 0.02 and math.isfinite(v) for v in fm) or list(fm) != sorted(set(fm))):
+            raise ConfigError(f"transitions.follow_margins: {fm!r}, expected increasing metres in (margin, 0.02]")
+        for name, high in (("standoff", 0.02), ("approach", 0.9), ("approach_max_s", 10.0), ("follow_tolerance", 0.02)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and 0 <= v <= high):
                 raise ConfigError(f"transitions.{name}: {v!r}, expected a number in [0, {high:g}]")

@@ -7,13 +7,19 @@ release toward the open hand and back within its transition; a space is one slot
 On a hand that can make them (`human23`, `shadow`), the movement letters J and Z move during their hold:
 the wrist (and forearm) pass through the letter's key poses, a minimum-jerk stroke each.
 The motion's metadata lists each letter's hold interval, which the legibility read-out uses.
+
+The composed word is then followed by the PD alone (retargeting: its target the reference; the
+authors' gains, contact on), the follower that lags most; a move during or after which that hand
+presses into itself deeper than `TransitionConfig.follow_tolerance` is planned again with the next
+of `follow_margins`, and the word composed again (at most once per margin).
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import cache
 
 import numpy as np
 
@@ -113,48 +119,24 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     keys.append((t + move + config.edge_s, open_hand, False))
     n = int(math.floor(keys[-1][0] / config.frame_duration)) + 1
     grid = np.arange(n) * config.frame_duration
-    times = np.array([k[0] for k in keys])
-    seg = np.clip(np.searchsorted(times, grid, side="right") - 1, 0, len(times) - 2)
-    span = times[seg + 1] - times[seg]
-    u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
-    lower, upper = np.array(spec.lower), np.array(spec.upper)
-    frames = np.empty((n, len(open_hand)))
-    moves: list[tuple[str, Transition, float, float]] = []
-    label = iter(labels)
-    approaches: list[tuple[Transition, float, float, float, float]] = []
     tc = config.transitions
-    for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
-        rows = seg == k
-        if planned and tc.check and not np.array_equal(pose_a, pose_b):
-            move = plan_transition(hand, pose_a, pose_b, tc)
-            t_end = t_b
-            held = k + 2 < len(keys) and not keys[k + 2][2] and np.array_equal(keys[k + 2][1], pose_b)
-            s_star = standoff_point(hand, move, tc) if tc.approach > 0 and held else None
-            if s_star is not None:
-                t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
-                approaches.append((move, s_star, t_a, t_b, t_end))
-            moves.append((next(label), move, t_a, t_end))
-            if s_star is not None:
-                continue  # its frames, and the hold's first ones, are written after that hold's
-        else:
-            if planned:
-                next(label)
-            move = Transition((Move(pose_a, pose_b, np.zeros((2, len(open_hand))), 0.0, 0.0, True),))
-        frames[rows] = move.poses(u[rows], lower, upper)
-    for move, s_star, t_a, t_b, t_c in approaches:
-        rows = (grid >= t_a) & (grid <= t_c)
-        frames[rows] = move.poses(_approach(grid[rows], s_star, t_a, t_b, t_c), lower, upper)
-    stuck = [(name, m) for name, m, _, _ in moves if not m.cleared]
-    if stuck:
-        name, worst = max(stuck, key=lambda nm: (nm[1].overlap, -nm[1].clearance))
-        raise ConfigError(
-            f"text {shown(text)}: found no move from {name.replace('>', ' to ')} that keeps the hand clear of itself "
-            f"(overlap {1e3 * worst.overlap:.2f} mm, clearance {1e3 * worst.clearance:.2f} mm; expected no overlap and "
-            f"{1e3 * tc.margin:g} mm between links not in contact)"
-        )
+    widened: dict[int, float] = {}
+    frames, moves = _segments(hand, keys, labels, grid, tc, widened)
+    _refuse_stuck(text, moves, tc)
+    if tc.check and tc.follow_margins:
+        # The reference followed by the plain PD (retargeting, the laggiest follower) with contact
+        # on: a move after which that hand presses into itself is planned again, wider.
+        for _ in tc.follow_margins:
+            late = [k for k in _pressed(hand, frames, config.frame_duration, moves, tc.follow_tolerance)
+                    if widened.get(k, tc.margin) < tc.follow_margins[-1]]
+            if not late:
+                break
+            for k in late:
+                widened[k] = next(m for m in tc.follow_margins if m > widened.get(k, tc.margin))
+            frames, moves = _segments(hand, keys, labels, grid, tc, widened)
     # Convex combinations of in-range poses (detours are clipped to the limits); the clip only
     # removes float rounding at the limits.
-    angles = np.clip(frames, lower, upper)
+    angles = np.clip(frames, np.array(spec.lower), np.array(spec.upper))
     metadata = {
         "text": text,
         "rate": f"{config.rate:g}",
@@ -163,15 +145,100 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
     }
     if moves:
         # What the composer planned: each move, its start and end (s; the end of its approach where
-        # it closes a contact), whether it detours, its deepest overlap and its clearance (mm).
+        # it closes a contact), whether it detours, its deepest overlap and its clearance (mm), and
+        # the margin it was planned with (mm; wider where the following PD pressed into the hand).
         metadata["moves"] = json.dumps([[name, round(t_a, 6), round(t_b, 6), m.kind,
-                                         round(1e3 * m.overlap, 4), round(1e3 * min(m.clearance, 1.0), 4)]
-                                        for name, m, t_a, t_b in moves])
-        metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m, _, _ in moves):.4f}"
+                                         round(1e3 * m.overlap, 4), round(1e3 * min(m.clearance, 1.0), 4),
+                                         round(1e3 * widened.get(k, tc.margin), 4)]
+                                        for name, m, t_a, t_b, k in moves])
+        metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m, _, _, _ in moves):.4f}"
     where = "" if hand == DEFAULT_HAND_MODEL else f" on {hand}"
     return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
                            f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,
                            hand_model=hand)
+
+
+def _refuse_stuck(text: str, moves: list, tc: TransitionConfig) -> None:
+    stuck = [(name, m) for name, m, _, _, _ in moves if not m.cleared]
+    if stuck:
+        name, worst = max(stuck, key=lambda nm: (nm[1].overlap, -nm[1].clearance))
+        raise ConfigError(
+            f"text {shown(text)}: found no move from {name.replace('>', ' to ')} that keeps the hand clear of itself "
+            f"(overlap {1e3 * worst.overlap:.2f} mm, clearance {1e3 * worst.clearance:.2f} mm; expected no overlap and "
+            f"{1e3 * tc.margin:g} mm between links not in contact)"
+        )
+
+
+def _segments(hand: str, keys: list[tuple[float, np.ndarray, bool]], labels: list[str], grid: np.ndarray,
+              tc: TransitionConfig, widened: dict[int, float]) -> tuple[np.ndarray, list]:
+    """The frames on `grid` through the keyframes, each planned move planned (with the margin in
+    `widened` for the keyframe index that ends it, where it clears with it), and the moves:
+    (label, transition, start, end of its approach, keyframe index)."""
+    spec = hand_model(hand)
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    times = np.array([k[0] for k in keys])
+    seg = np.clip(np.searchsorted(times, grid, side="right") - 1, 0, len(times) - 2)
+    span = times[seg + 1] - times[seg]
+    u = np.where(span > 0, (grid - times[seg]) / np.where(span > 0, span, 1.0), 1.0)
+    frames = np.empty((len(grid), spec.num_joints))
+    moves: list[tuple[str, Transition, float, float, int]] = []
+    label = iter(labels)
+    approaches: list[tuple[Transition, float, float, float, float]] = []
+    for k, ((t_a, pose_a, _), (t_b, pose_b, planned)) in enumerate(zip(keys[:-1], keys[1:], strict=True)):
+        rows = seg == k
+        if planned and tc.check and not np.array_equal(pose_a, pose_b):
+            move = plan_transition(hand, pose_a, pose_b, tc)
+            if k in widened:
+                wide = plan_transition(hand, pose_a, pose_b, replace(tc, margin=widened[k], follow_margins=()))
+                # Not through the open hand where one move cleared: two moves in one slot are
+                # faster than the lag they would leave room for.
+                move = wide if wide.cleared and len(wide.moves) == len(move.moves) else move
+            t_end = t_b
+            held = k + 2 < len(keys) and not keys[k + 2][2] and np.array_equal(keys[k + 2][1], pose_b)
+            s_star = standoff_point(hand, move, tc) if tc.approach > 0 and held else None
+            if s_star is not None:
+                t_end = t_b + min(tc.approach * (keys[k + 2][0] - t_b), tc.approach_max_s)
+                approaches.append((move, s_star, t_a, t_b, t_end))
+            moves.append((next(label), move, t_a, t_end, k))
+            if s_star is not None:
+                continue  # its frames, and the hold's first ones, are written after that hold's
+        else:
+            if planned:
+                next(label)
+            move = Transition((Move(pose_a, pose_b, np.zeros((2, spec.num_joints)), 0.0, 0.0, True),))
+        frames[rows] = move.poses(u[rows], lower, upper)
+    for move, s_star, t_a, t_b, t_c in approaches:
+        rows = (grid >= t_a) & (grid <= t_c)
+        frames[rows] = move.poses(_approach(grid[rows], s_star, t_a, t_b, t_c), lower, upper)
+    return frames, moves
+
+
+@cache
+def _follower(hand: str):  # noqa: ANN202 (a HandSim, imported here: the simulator sits above motions)
+    from sila_core.sim import HandSim, SimConfig
+
+    return HandSim(SimConfig(hand_model=hand))
+
+
+def _pressed(hand: str, frames: np.ndarray, frame_duration: float, moves: list, tolerance: float) -> list[int]:
+    """The keyframe indices of the moves during or after which the hand, its PD targets the frames
+    (the authors' gains, contact on), presses into itself deeper than `tolerance` (m)."""
+    sim = _follower(hand)
+    dt = sim.config.control_dt
+    t = np.arange(1, int(math.floor((len(frames) - 1) * frame_duration / dt)) + 1) * dt
+    at = t / frame_duration
+    i = np.minimum(at.astype(int), len(frames) - 2)
+    targets = frames[i] + (at - i)[:, None] * (frames[i + 1] - frames[i])
+    sim.reset(frames[0])
+    late: list[int] = []
+    starts = np.array([m[2] for m in moves])
+    for time, target in zip(t, targets, strict=True):
+        sim.step(target)
+        if sim.penetration() > tolerance:
+            j = int(np.searchsorted(starts, time, side="right")) - 1
+            if j >= 0 and moves[j][4] not in late:
+                late.append(moves[j][4])
+    return late
 
 
 _MJ_S = np.linspace(0.0, 1.0, 4001)
