@@ -27,7 +27,7 @@ from sila_core.sim.contact import ContactModel
 
 # The hands with a committed table of moves (sila_core/motion/moves/); the robot hands have none:
 # their moves are planned when a word is composed.
-PLANNED_HANDS = ("paper15", "human23")
+PLANNED_HANDS = ("paper15", "human23", "shadow")
 
 
 def _poses(hand: str) -> dict[str, np.ndarray]:

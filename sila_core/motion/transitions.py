@@ -53,6 +53,10 @@ def bumps(u: np.ndarray) -> np.ndarray:
 
 
 SLACK = 1e-5  # m: how far a move may fall short of its bounds and still clear (the solver's slack)
+# rad: the most any joint moves between two of the samples a move is checked at. A large detour can
+# swing the thumb through a finger between evenly spaced samples (Shadow's O>Y: 6.8 mm deep at the
+# middle of the move, clear at every one of 96 samples).
+MAX_STEP = 0.05
 
 
 @dataclass(frozen=True)
@@ -188,6 +192,10 @@ def _plan_move(hand: str, a_bytes: bytes, b_bytes: bytes, margin: float, samples
     def check(detour: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         move = Move(a, b, detour, 0.0, 0.0, False)
         frames = move.poses(dense, ck.lower, ck.upper)
+        step = float(np.abs(np.diff(frames, axis=0)).max()) if len(frames) > 1 else 0.0
+        if step > MAX_STEP:  # a large detour: sampled finer, so that no joint jumps a gap between samples
+            fine = np.linspace(0.0, 1.0, int(math.ceil(step / MAX_STEP * len(dense))) + 2)[1:-1]
+            frames = move.poses(fine, ck.lower, ck.upper)
         return frames, np.array([model.distances(q, pairs) for q in frames])
 
     zero = np.zeros((2, n))
