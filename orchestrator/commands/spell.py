@@ -120,7 +120,7 @@ def _record(result: SpellingResult, path: Path, text: str, label: str, moves_jso
     meta = evaluation_metadata(result.evaluation, seed=0, algorithm=label, text=text,
                                score_per_2000=result.score_per_2000, read=result.read_text)
     # The composer's moves between shapes (straight or a detour around the hand) where each begins.
-    moves = [(step(start), f"{name}: {kind}, overlap {overlap:.2f} mm, clearance {clearance:.2f} mm")
-             for name, start, _, kind, overlap, clearance in json.loads(moves_json or "[]")]
+    moves = [(step(start), f"{name}: {kind}, overlap {overlap:.2f} mm, clearance {clearance:.2f} mm, margin {margin:g} mm")
+             for name, start, _, kind, overlap, clearance, margin in json.loads(moves_json or "[]")]
     events = {f"{SPELLING_ENTITY}/signed": signed, f"{SPELLING_ENTITY}/read": read, f"{SPELLING_ENTITY}/moves": moves}
     print(f"recording: {write_evaluation_recording(result.evaluation, path, meta, events)}", file=sys.stderr)
