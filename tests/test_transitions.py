@@ -27,6 +27,9 @@ from sila_core.sim.contact import ContactModel
 
 # The hands with a committed table of moves (sila_core/motion/moves/); the robot hands have none:
 # their moves are planned when a word is composed.
+TABLED_HANDS = ("paper15", "human23", "shadow", "leap")
+# LEAP's 3>8 passes two fingertips 1.8 mm apart, 0.2 mm inside the margin, between two of the
+# planner's samples (docs/results.md): its moves are not yet all within the margin.
 PLANNED_HANDS = ("paper15", "human23", "shadow")
 
 
@@ -64,7 +67,7 @@ def test_every_move_between_two_shapes_clears_the_hand_by_the_margin(hand: str) 
     assert detours > 0  # the straight moves alone would not clear (K to M goes 11 mm deep on paper15)
 
 
-@pytest.mark.parametrize("hand", PLANNED_HANDS)
+@pytest.mark.parametrize("hand", TABLED_HANDS)
 def test_the_committed_table_is_the_planner_s(hand: str) -> None:
     table = _table(hand)
     assert table, f"sila_core/motion/moves/{hand}.json is missing: python -m sila_core.motion.transitions {hand}"
