@@ -32,3 +32,12 @@ def test_open_hand_fingertips_are_anthropometric() -> None:
     # Bending every finger pulls the tips toward the palm side (-y).
     bent = HandKinematics().fingertips(np.full(15, 1.0))
     assert np.all(bent[1:, 1] < tips[1:, 1] - 0.02)
+
+
+def test_fingertips_in_a_link_are_the_root_fingertips_seen_from_that_link() -> None:
+    kin = HandKinematics(hand="human23")
+    q = np.linspace(-0.3, 0.9, kin.hand.num_joints)
+    tips, rot = kin.fingertips_in(q, "palm")
+    frame_rot, origin = kin.frame(q, "palm")
+    np.testing.assert_array_equal(rot, frame_rot)
+    np.testing.assert_array_equal(tips, (kin.fingertips(q) - origin) @ frame_rot)

@@ -164,6 +164,12 @@ class HandKinematics:
         """(5, 3) fingertip positions in the root frame."""
         return self.forward(angles).positions[-5:]
 
+    def fingertips_in(self, angles: np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
+        """(5, 3) fingertip positions in `link`'s frame and (3, 3) that link's rotation in the root
+        frame, from one pass of the kinematics: in the palm's, the handshape whatever the wrist does."""
+        rot, pos = self._frames(angles)
+        return (np.array([pos[n] for n in self.link_names[-5:]]) - pos[link]) @ rot[link], rot[link]
+
     def landmarks(self, angles: np.ndarray) -> np.ndarray:
         """(21, 3) MediaPipe Hands' landmarks (metres, root frame) of the hand at these angles."""
         rot, pos = self._frames(angles)

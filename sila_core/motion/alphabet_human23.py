@@ -263,10 +263,7 @@ def palm_rotation(angles: np.ndarray) -> np.ndarray:
 
 def fingertips_in_palm(angles: np.ndarray) -> np.ndarray:
     """(5, 3) fingertips (m) in the palm link's frame: the handshape, whatever the wrist does."""
-    kin = _kinematics()
-    q = np.asarray(angles, dtype=np.float64)
-    rot, origin = kin.frame(q, "palm")
-    return (kin.fingertips(q) - origin) @ rot
+    return _kinematics().fingertips_in(np.asarray(angles, dtype=np.float64), "palm")[0]
 
 
 def shape_distance_mm(a: np.ndarray, b: np.ndarray) -> float:

@@ -152,11 +152,7 @@ def _palm_frame(angles: np.ndarray, hand: str = DEFAULT_HAND_MODEL) -> tuple[np.
     the root frame, of (..., n) angles (the root is the palm on a hand without a wrist)."""
     kin = _kinematics(hand)
     flat = np.asarray(angles, dtype=np.float64).reshape(-1, kin.hand.num_joints)
-    tips, rots = [], []
-    for a in flat:
-        rot, origin = kin.frame(a, "palm")
-        tips.append((kin.fingertips(a) - origin) @ rot)
-        rots.append(rot)
+    tips, rots = zip(*(kin.fingertips_in(a, "palm") for a in flat), strict=True)
     lead = np.shape(angles)[:-1]
     return np.array(tips).reshape(*lead, 5, 3), np.array(rots).reshape(*lead, 3, 3)
 
