@@ -134,9 +134,6 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
             for k in late:
                 widened[k] = next(m for m in tc.follow_margins if m > widened.get(k, tc.margin))
             frames, moves = _segments(hand, keys, labels, grid, tc, widened)
-    # Convex combinations of in-range poses (detours are clipped to the limits); the clip only
-    # removes float rounding at the limits.
-    angles = np.clip(frames, np.array(spec.lower), np.array(spec.upper))
     metadata = {
         "text": text,
         "rate": f"{config.rate:g}",
@@ -153,7 +150,7 @@ def compose(text: str, config: SpellingConfig = SpellingConfig(), hand: str = DE
                                         for name, m, t_a, t_b, k in moves])
         metadata["deepest_overlap_mm"] = f"{1e3 * max(m.overlap for _, m, _, _, _ in moves):.4f}"
     where = "" if hand == DEFAULT_HAND_MODEL else f" on {hand}"
-    return ReferenceMotion(chars.strip().replace(" ", "_"), angles, config.frame_duration, False,
+    return ReferenceMotion(chars.strip().replace(" ", "_"), frames, config.frame_duration, False,
                            f"sila_core.motion.words ({text!r} at {config.rate:g} letters/s{where})", metadata,
                            hand_model=hand)
 
@@ -171,9 +168,9 @@ def _refuse_stuck(text: str, moves: list, tc: TransitionConfig) -> None:
 
 def _segments(hand: str, keys: list[tuple[float, np.ndarray, bool]], labels: list[str], grid: np.ndarray,
               tc: TransitionConfig, widened: dict[int, float]) -> tuple[np.ndarray, list]:
-    """The frames on `grid` through the keyframes, each planned move planned (with the margin in
-    `widened` for the keyframe index that ends it, where it clears with it), and the moves:
-    (label, transition, start, end of its approach, keyframe index)."""
+    """The frames on `grid` through the keyframes (within the limits), each planned move planned
+    (with the margin in `widened` for the keyframe index that ends it, where it clears with it), and
+    the moves: (label, transition, start, end of its approach, keyframe index)."""
     spec = hand_model(hand)
     lower, upper = np.array(spec.lower), np.array(spec.upper)
     times = np.array([k[0] for k in keys])
@@ -210,7 +207,9 @@ def _segments(hand: str, keys: list[tuple[float, np.ndarray, bool]], labels: lis
     for move, s_star, t_a, t_b, t_c in approaches:
         rows = (grid >= t_a) & (grid <= t_c)
         frames[rows] = move.poses(_approach(grid[rows], s_star, t_a, t_b, t_c), lower, upper)
-    return frames, moves
+    # Convex combinations of in-range poses (detours are clipped to the limits); the clip only
+    # removes float rounding at the limits.
+    return np.clip(frames, lower, upper), moves
 
 
 @cache
@@ -224,16 +223,14 @@ def _pressed(hand: str, frames: np.ndarray, frame_duration: float, moves: list, 
     """The keyframe indices of the moves during or after which the hand, its PD targets the frames
     (the authors' gains, contact on), presses into itself deeper than `tolerance` (m)."""
     sim = _follower(hand)
+    reference = ReferenceMotion("follower", frames, frame_duration, False, "sila_core.motion.words", hand_model=hand)
     dt = sim.config.control_dt
-    t = np.arange(1, int(math.floor((len(frames) - 1) * frame_duration / dt)) + 1) * dt
-    at = t / frame_duration
-    i = np.minimum(at.astype(int), len(frames) - 2)
-    targets = frames[i] + (at - i)[:, None] * (frames[i + 1] - frames[i])
     sim.reset(frames[0])
     late: list[int] = []
     starts = np.array([m[2] for m in moves])
-    for time, target in zip(t, targets, strict=True):
-        sim.step(target)
+    for k in range(1, int(math.floor(reference.duration / dt)) + 1):
+        time = k * dt
+        sim.step(reference.pose(time))  # the env's retargeting target: the reference at the step's end
         if sim.penetration() > tolerance:
             j = int(np.searchsorted(starts, time, side="right")) - 1
             if j >= 0 and moves[j][4] not in late:
